@@ -1,0 +1,173 @@
+"""Reading case files: built-in names or paths, ``--set`` overrides, validation errors as CaseError.
+
+A case is a TOML file (format: :mod:`sphfsi.case.schema`). The built-in cases are the files
+``sphfsi/cases/<name>.toml`` of the installed package. :func:`resolved_case_toml` writes a validated
+case back as TOML, in SI numbers with every default filled in, so that a run folder records exactly
+what was run.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from collections.abc import Sequence
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+from pydantic import ValidationError
+
+from sphfsi.case.schema import Case
+from sphfsi.errors import CaseError
+
+
+def _builtin_dir():
+    return resources.files("sphfsi").joinpath("cases")
+
+
+def list_builtin_cases() -> list[tuple[str, str]]:
+    """(name, description) of every built-in case, sorted by name."""
+    cases = []
+    for entry in _builtin_dir().iterdir():
+        if entry.name.endswith(".toml"):
+            raw = tomllib.loads(entry.read_text(encoding="utf-8"))
+            cases.append((entry.name[: -len(".toml")], raw.get("case", {}).get("description", "")))
+    return sorted(cases)
+
+
+def _read_toml(source: str | Path) -> tuple[dict, str]:
+    """The raw table of ``source`` (a path or a built-in name) and the file's stem."""
+    path = Path(source)
+    if path.is_file():
+        label, stem, text = str(path), path.stem, path.read_bytes()
+    else:
+        entry = _builtin_dir().joinpath(f"{source}.toml")
+        # Only plain names are looked up among the built-ins, never paths into the package.
+        if not re.fullmatch(r"[A-Za-z0-9_.-]+", str(source)) or not entry.is_file():
+            raise CaseError("CASE", f"no case file or built-in case named {str(source)!r} (see `sphfsi cases`)")
+        label, stem, text = f"built-in case {source}", str(source), entry.read_bytes()
+    try:
+        return tomllib.loads(text.decode("utf-8")), stem
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise CaseError("CASE", f"{label}: invalid TOML: {err}") from None
+
+
+def parse_override(item: str) -> tuple[list[str], object]:
+    """``"a.b.0.c=VALUE"`` -> (["a", "b", "0", "c"], value); VALUE as TOML, else as a plain string."""
+    key, sep, text = item.partition("=")
+    path = key.strip().split(".")
+    if not sep or not all(re.fullmatch(r"[A-Za-z0-9_-]+", p) for p in path):
+        raise CaseError("--set", f"expected KEY=VALUE with a dotted KEY such as time.end=0.2, got {item!r}")
+    try:
+        parsed = tomllib.loads(f"value = {text}")
+    except tomllib.TOMLDecodeError:
+        # Lets `discretisation.dx=2mm` through without shell-quoting a TOML string.
+        return path, text.strip()
+    if list(parsed) != ["value"]:
+        return path, text.strip()
+    return path, parsed["value"]
+
+
+def apply_override(raw: dict, item: str) -> None:
+    """Set one ``KEY=VALUE`` override in the raw case table, creating missing tables on the way."""
+    path, value = parse_override(item)
+    node = raw
+    for depth, part in enumerate(path):
+        last = depth == len(path) - 1
+        where = ".".join(path[:depth]) or "the case"
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise CaseError("--set", f"{item}: {where} has {len(node)} entries; no index {part!r}")
+            index = int(part)
+            if last:
+                node[index] = value
+            else:
+                node = node[index]
+        elif isinstance(node, dict):
+            if last:
+                node[part] = value
+            else:
+                node = node.setdefault(part, {})
+        else:
+            raise CaseError("--set", f"{item}: {where} is a value, not a table")
+
+
+def _key(loc: tuple) -> str:
+    key = ""
+    for part in loc:
+        key += f"[{part}]" if isinstance(part, int) else (f".{part}" if key else str(part))
+    return key or "case"
+
+
+def _shown(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+_EXPECTED = {
+    "int_type": "an integer",
+    "int_parsing": "an integer",
+    "int_from_float": "an integer",
+    "bool_type": "true or false",
+    "bool_parsing": "true or false",
+    "string_type": "a string",
+    "tuple_type": "a list",
+    "list_type": "a list",
+    "model_type": "a table",
+    "model_attributes_type": "a table",
+    "dict_type": "a table",
+    "float_type": "a number",
+    "float_parsing": "a number",
+}
+_BOUNDS = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
+
+
+def _reason(error: dict) -> str:
+    kind, ctx = error["type"], error.get("ctx", {})
+    if kind == "missing":
+        return "required"
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "case":
+        return ctx["reason"]
+    if kind in _EXPECTED:
+        return f"expected {_EXPECTED[kind]}, got {_shown(error['input'])}"
+    if kind in _BOUNDS:
+        limit = next(iter(ctx.values()))
+        return f"must be {_BOUNDS[kind]} {limit}, got {_shown(error['input'])}"
+    if kind == "literal_error":
+        return f"expected {ctx['expected']}, got {_shown(error['input'])}"
+    if kind == "string_too_short":
+        return "must not be empty"
+    return error["msg"]
+
+
+def validate_case(raw: dict) -> Case:
+    """The validated :class:`Case` of a raw TOML table; any problem as one :class:`CaseError`."""
+    try:
+        return Case.model_validate(raw)
+    except ValidationError as err:
+        errors = err.errors(include_url=False)
+        # A misspelt key also shows up as the missing correct one; the spelling is the real mistake.
+        first = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+        raise CaseError(_key(first["loc"]), _reason(first)) from None
+
+
+def load_case(source: str | Path, overrides: Sequence[str] = ()) -> Case:
+    """The case in file ``source`` or the built-in case of that name, with ``KEY=VALUE`` overrides.
+
+    ``case.name`` defaults to the file stem. Raises :class:`CaseError` for a missing case, invalid TOML,
+    a malformed override or any invalid value.
+    """
+    raw, stem = _read_toml(source)
+    for item in overrides:
+        apply_override(raw, item)
+    if isinstance(raw.get("case"), dict):
+        raw["case"].setdefault("name", stem)
+    return validate_case(raw)
+
+
+def resolved_case_toml(case: Case) -> str:
+    """``case`` as TOML: SI numbers, every default filled in, unset optional values left out."""
+    header = f"# Case '{case.name}' as run: SI units (m, s, kg, Pa), every default filled in.\n"
+    return header + tomli_w.dumps(case.model_dump(exclude_none=True))

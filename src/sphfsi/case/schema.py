@@ -1,0 +1,430 @@
+"""The case file format: one pydantic model per TOML section, with its defaults and checks.
+
+Every quantity is stored in SI units (m, s, kg, Pa, m/s, m/s^2) as a float; in the file it may be a
+number (taken as SI) or a string with units ("2 mm"), converted by :func:`sphfsi.case.units.to_si`.
+Vectors are tuples with one component per spatial dimension. Unknown keys are rejected.
+
+Field-level problems (wrong type, unknown key, out-of-range value) surface as pydantic errors whose
+location is the key path; the loader turns them into :class:`~sphfsi.errors.CaseError`. Checks that
+need more than one field (vector lengths against ``case.dimension``, shapes, names, the domain) run
+once the whole case is parsed and raise :class:`~sphfsi.errors.CaseError` with the key path directly.
+The same pass fills the defaults that depend on other fields (gravity, names, zero velocities, wall
+layers, cylinder axis, probe direction, history interval), so a validated :class:`Case` is complete.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Literal
+
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
+from pydantic_core import PydanticCustomError
+
+from sphfsi.case.units import to_si
+from sphfsi.errors import CaseError
+
+AXES = "xyz"
+GRAVITY = 9.81  # m/s^2, standard default along the last axis in 2D and 3D
+HISTORY_SAMPLES = 500  # default history interval is time.end / HISTORY_SAMPLES
+
+
+def _invalid(reason: str) -> PydanticCustomError:
+    # The reason goes through the context, not the template, so braces in user input are kept as is.
+    return PydanticCustomError("case", "{reason}", {"reason": reason})
+
+
+def _quantity(dimensionality: str) -> BeforeValidator:
+    def convert(value):
+        try:
+            return to_si(value, dimensionality, "")
+        except CaseError as err:
+            raise _invalid(err.reason) from None
+
+    return BeforeValidator(convert)
+
+
+Length = Annotated[float, _quantity("[length]")]
+PositiveLength = Annotated[float, _quantity("[length]"), Field(gt=0)]
+PositiveTime = Annotated[float, _quantity("[time]"), Field(gt=0)]
+NonNegativeTime = Annotated[float, _quantity("[time]"), Field(ge=0)]
+Speed = Annotated[float, _quantity("[length]/[time]")]
+PositiveSpeed = Annotated[float, _quantity("[length]/[time]"), Field(gt=0)]
+PositiveDensity = Annotated[float, _quantity("[mass]/[length]^3"), Field(gt=0)]
+Pressure = Annotated[float, _quantity("[mass]/[length]/[time]^2")]
+Acceleration = Annotated[float, _quantity("[length]/[time]^2")]
+NonNegativeNumber = Annotated[float, _quantity("[]"), Field(ge=0)]
+
+LengthVector = tuple[Length, ...]
+SpeedVector = tuple[Speed, ...]
+AccelerationVector = tuple[Acceleration, ...]
+
+# TOML has real integers and booleans; strictness keeps 2.0 or "yes" from passing as one.
+PositiveInt = Annotated[int, Field(strict=True, gt=0)]
+NonNegativeInt = Annotated[int, Field(strict=True, ge=0)]
+StrictBool = Annotated[bool, Field(strict=True)]
+Axis = Literal["x", "y", "z"]
+
+
+def _no_path_separator(name: str) -> str:
+    # The case name becomes the default output folder.
+    if "/" in name or "\\" in name:
+        raise _invalid(f"must not contain a path separator, got {name!r}")
+    return name
+
+
+def _probe_name(name: str) -> str:
+    # Probe names become history.csv column headers next to time, step, dt and energy_*.
+    if not re.fullmatch(r"[A-Za-z0-9_]+", name):
+        raise _invalid(f"must consist of letters, digits and '_', got {name!r}")
+    if name in ("time", "step", "dt") or name.startswith("energy_"):
+        raise _invalid(f"{name!r} is reserved for a history column of the solver")
+    return name
+
+
+Name = Annotated[str, Field(strict=True, min_length=1)]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class CaseInfo(_Section):
+    """``[case]``: name (default: the file stem, filled by the loader), description, dimension 1-3."""
+
+    name: Annotated[Name, AfterValidator(_no_path_separator)]
+    description: Annotated[str, Field(strict=True)] = ""
+    dimension: Annotated[int, Field(strict=True, ge=1, le=3)]
+
+
+class Time(_Section):
+    """``[time]``: end time (s), CFL number of the time step, optional cap on the number of steps."""
+
+    end: PositiveTime
+    cfl: Annotated[float, _quantity("[]"), Field(gt=0, le=1)] = 0.25
+    max_steps: PositiveInt | None = None
+
+
+class Discretisation(_Section):
+    """``[discretisation]``: particle spacing dx (m), smoothing length h = h_over_dx * dx, reordering."""
+
+    dx: PositiveLength
+    h_over_dx: Annotated[float, _quantity("[]"), Field(ge=1.0, le=3.0)] = 1.3
+    reorder_every: NonNegativeInt = 20
+
+
+class Physics(_Section):
+    """``[physics]``: gravity (m/s^2); default 0 in 1D, -9.81 m/s^2 along the last axis in 2D and 3D."""
+
+    gravity: AccelerationVector | None = None
+
+
+class FluidBlock(_Section):
+    """``[[fluid.blocks]]``: a box (``min``, ``max``) or, in 3D, a cylinder of fluid.
+
+    A cylinder has its base disc centred at ``center``, ``radius`` and ``height`` (m) along ``axis``.
+    ``hydrostatic`` blocks start with the density of hydrostatic balance below their top surface.
+    """
+
+    name: Name | None = None
+    shape: Literal["box", "cylinder"] = "box"
+    min: LengthVector | None = None
+    max: LengthVector | None = None
+    center: LengthVector | None = None
+    radius: PositiveLength | None = None
+    height: PositiveLength | None = None
+    axis: Axis | None = None
+    velocity: SpeedVector | None = None
+    hydrostatic: StrictBool = True
+
+    def bounds(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The axis-aligned bounding box (lo, hi) of the block's geometry, m."""
+        if self.shape == "box":
+            return self.min, self.max
+        a = AXES.index(self.axis)
+        lo = [c - self.radius for c in self.center]
+        hi = [c + self.radius for c in self.center]
+        lo[a], hi[a] = self.center[a], self.center[a] + self.height
+        return tuple(lo), tuple(hi)
+
+
+class Fluid(_Section):
+    """``[fluid]``: weakly compressible fluid with linear equation of state and artificial viscosity.
+
+    density rho0 (kg/m^3), sound_speed c0 (m/s), background_pressure (Pa), viscosity coefficients alpha
+    and beta, optional cavitation cut-off pressure_min (Pa), Shepard filter interval in steps.
+    """
+
+    density: PositiveDensity = 1000.0
+    sound_speed: PositiveSpeed = 1480.0
+    background_pressure: Annotated[float, _quantity("[mass]/[length]/[time]^2"), Field(ge=0)] = 0.0
+    alpha: NonNegativeNumber = 0.05
+    beta: NonNegativeNumber = 0.0
+    pressure_min: Pressure | None = None
+    shepard_every: NonNegativeInt = 0
+    blocks: tuple[FluidBlock, ...] = ()
+
+
+class Wall(_Section):
+    """``[[walls]]``: fixed (or uniformly moving) wall particles.
+
+    ``box``: a solid block filling [min, max]. ``container``: ``layers`` of particles outside the inner
+    faces [min, max], faces named in ``open`` ("-x", "+y", ...) left out. ``cylinder`` (3D): a tube of
+    inner ``radius`` and ``height`` along ``axis`` from the base centre ``center``, with a bottom cap and
+    a lid, either of which ``open`` ("top", "bottom") leaves out.
+    """
+
+    name: Name | None = None
+    shape: Literal["box", "container", "cylinder"]
+    min: LengthVector | None = None
+    max: LengthVector | None = None
+    center: LengthVector | None = None
+    radius: PositiveLength | None = None
+    height: PositiveLength | None = None
+    axis: Axis | None = None
+    open: tuple[Annotated[str, Field(strict=True)], ...] = ()
+    layers: PositiveInt | None = None
+    slip: Literal["no-slip", "free-slip"] = "no-slip"
+    velocity: SpeedVector | None = None
+
+
+class Domain(_Section):
+    """``[domain]``: the simulation box [min, max] (m); particles leaving it are dropped by the solver."""
+
+    min: LengthVector
+    max: LengthVector
+
+
+class Output(_Section):
+    """``[output]``: number of ParaView frames, checkpoint interval (s, 0 = at the end), history interval (s)."""
+
+    frames: NonNegativeInt
+    checkpoint_every: NonNegativeTime = 0.0
+    history_every: PositiveTime | None = None
+
+
+class Probe(_Section):
+    """``[[probes]]``: a quantity sampled into history.csv.
+
+    ``pressure``: fluid pressure (Pa) at ``point``. ``front``: the largest (``direction`` "+") or
+    smallest ("-") fluid coordinate along ``axis`` (m), counting only fluid particles whose coordinate
+    along the last axis is below ``height_max`` if given. ``wall_force``: the force (N) the fluid exerts
+    on the wall named ``wall``.
+    """
+
+    name: Annotated[str, Field(strict=True), AfterValidator(_probe_name)]
+    kind: Literal["pressure", "front", "wall_force"]
+    point: LengthVector | None = None
+    axis: Axis | None = None
+    direction: Literal["+", "-"] | None = None
+    height_max: Length | None = None
+    wall: Annotated[str, Field(strict=True)] | None = None
+
+    def columns(self, dimension: int) -> tuple[str, ...]:
+        """The history.csv column names of this probe: NAME, or NAME_x, NAME_y[, NAME_z] for a force."""
+        if self.kind == "wall_force":
+            return tuple(f"{self.name}_{a}" for a in AXES[:dimension])
+        return (self.name,)
+
+
+class Case(_Section):
+    """A whole case file, validated, in SI units, with every default filled in."""
+
+    case: CaseInfo
+    time: Time
+    discretisation: Discretisation
+    physics: Physics = Field(default_factory=Physics)
+    fluid: Fluid | None = None
+    walls: tuple[Wall, ...] = ()
+    domain: Domain | None = None
+    output: Output
+    probes: tuple[Probe, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.case.name
+
+    @property
+    def dim(self) -> int:
+        return self.case.dimension
+
+    @property
+    def h(self) -> float:
+        """Smoothing length, m."""
+        return self.discretisation.h_over_dx * self.discretisation.dx
+
+    @property
+    def blocks(self) -> tuple[FluidBlock, ...]:
+        """The fluid blocks, empty without a [fluid] section."""
+        return self.fluid.blocks if self.fluid is not None else ()
+
+    @model_validator(mode="after")
+    def _resolve(self) -> "Case":
+        _check_bodies(self)
+        _fill_defaults(self)
+        _check_names(self)
+        _check_domain(self)
+        _check_probes(self)
+        return self
+
+
+# ---- checks across fields; each raises CaseError naming the key path ----------------------------
+
+
+def fmt_vector(vector) -> str:
+    """``[0.1, 2]``: a vector for messages."""
+    return "[" + ", ".join(f"{c:g}" for c in vector) + "]"
+
+
+def _check_length(key: str, vector, dim: int) -> None:
+    if vector is not None and len(vector) != dim:
+        raise CaseError(key, f"expected {dim} components (dimension {dim}), got {len(vector)}")
+
+
+def _check_box(key: str, lo, hi, dim: int) -> None:
+    _check_length(f"{key}.min", lo, dim)
+    _check_length(f"{key}.max", hi, dim)
+    for a in range(dim):
+        if hi[a] <= lo[a]:
+            raise CaseError(f"{key}.max", f"must exceed min on every axis, got max {fmt_vector(hi)} and min {fmt_vector(lo)}")
+
+
+_GEOMETRY = ("min", "max", "center", "radius", "height", "axis", "open")
+# shape -> (required geometry fields, optional geometry fields)
+_SHAPE_FIELDS = {
+    "box": (("min", "max"), ()),
+    "container": (("min", "max"), ("open",)),
+    "cylinder": (("center", "radius", "height"), ("axis", "open")),
+}
+
+
+def _check_shape(key: str, body: FluidBlock | Wall, dim: int) -> None:
+    if body.shape == "cylinder" and dim != 3:
+        raise CaseError(f"{key}.shape", f"'cylinder' needs dimension 3, got {dim}")
+    required, optional = _SHAPE_FIELDS[body.shape]
+    for field in _GEOMETRY:
+        given = getattr(body, field, None) not in (None, ())
+        if field in required and not given:
+            raise CaseError(f"{key}.{field}", f"required for shape {body.shape!r}")
+        if given and field not in required + optional:
+            raise CaseError(f"{key}.{field}", f"not used by shape {body.shape!r}")
+    if body.shape == "cylinder":
+        _check_length(f"{key}.center", body.center, dim)
+    else:
+        _check_box(key, body.min, body.max, dim)
+    _check_length(f"{key}.velocity", body.velocity, dim)
+
+
+def _check_open(key: str, wall: Wall, dim: int) -> None:
+    if wall.shape == "cylinder":
+        allowed = ("top", "bottom")
+    else:
+        allowed = tuple(f"{s}{a}" for a in AXES[:dim] for s in "-+")
+    for face in wall.open:
+        if face not in allowed:
+            raise CaseError(f"{key}.open", f"unknown face {face!r}; expected some of {', '.join(allowed)}")
+    if len(set(wall.open)) != len(wall.open):
+        raise CaseError(f"{key}.open", f"lists a face twice: {list(wall.open)}")
+
+
+def _check_bodies(case: Case) -> None:
+    dim = case.dim
+    _check_length("physics.gravity", case.physics.gravity, dim)
+    for i, block in enumerate(case.blocks):
+        _check_shape(f"fluid.blocks[{i}]", block, dim)
+    for i, wall in enumerate(case.walls):
+        _check_shape(f"walls[{i}]", wall, dim)
+        _check_open(f"walls[{i}]", wall, dim)
+    if case.fluid is not None and not case.fluid.blocks:
+        raise CaseError("fluid.blocks", "at least one [[fluid.blocks]] entry is required when [fluid] is present")
+    if not case.blocks and not case.walls:
+        raise CaseError("case", "has neither [[fluid.blocks]] nor [[walls]]; there is nothing to simulate")
+
+
+def _fill_defaults(case: Case) -> None:
+    dim = case.dim
+    zero = (0.0,) * dim
+    if case.physics.gravity is None:
+        case.physics.gravity = zero if dim == 1 else zero[:-1] + (-GRAVITY,)
+    # A wall as thick as the kernel support 2h gives the fluid next to it a full neighbourhood.
+    layers = math.ceil(2.0 * case.discretisation.h_over_dx - 1e-9)
+    for i, block in enumerate(case.blocks):
+        block.name = block.name if block.name is not None else f"fluid{i}"
+        block.velocity = block.velocity if block.velocity is not None else zero
+        if block.shape == "cylinder" and block.axis is None:
+            block.axis = "z"
+    for i, wall in enumerate(case.walls):
+        wall.name = wall.name if wall.name is not None else f"wall{i}"
+        wall.velocity = wall.velocity if wall.velocity is not None else zero
+        wall.layers = wall.layers if wall.layers is not None else layers
+        if wall.shape == "cylinder" and wall.axis is None:
+            wall.axis = "z"
+    for probe in case.probes:
+        if probe.kind == "front" and probe.direction is None:
+            probe.direction = "+"
+    if case.output.history_every is None:
+        case.output.history_every = case.time.end / HISTORY_SAMPLES
+
+
+def _check_names(case: Case) -> None:
+    seen: dict[str, str] = {}
+    keyed = [(f"fluid.blocks[{i}]", b.name) for i, b in enumerate(case.blocks)]
+    keyed += [(f"walls[{i}]", w.name) for i, w in enumerate(case.walls)]
+    for key, name in keyed:
+        if name in seen:
+            raise CaseError(f"{key}.name", f"{name!r} is already the name of {seen[name]}")
+        seen[name] = key
+
+
+def _check_domain(case: Case) -> None:
+    if case.domain is None:
+        return
+    lo, hi = case.domain.min, case.domain.max
+    _check_box("domain", lo, hi, case.dim)
+    for i, block in enumerate(case.blocks):
+        b_lo, b_hi = block.bounds()
+        if any(b_lo[a] < lo[a] or b_hi[a] > hi[a] for a in range(case.dim)):
+            raise CaseError(f"fluid.blocks[{i}]", f"lies outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")
+
+
+# kind -> (required fields, optional fields) among the kind-specific probe fields
+_PROBE_FIELDS = {
+    "pressure": (("point",), ()),
+    "front": (("axis",), ("direction", "height_max")),
+    "wall_force": (("wall",), ()),
+}
+
+
+def _check_probes(case: Case) -> None:
+    dim = case.dim
+    walls = {w.name for w in case.walls}
+    columns: dict[str, str] = {}
+    for i, probe in enumerate(case.probes):
+        key = f"probes[{i}]"
+        required, optional = _PROBE_FIELDS[probe.kind]
+        for field in ("point", "axis", "direction", "height_max", "wall"):
+            given = getattr(probe, field) is not None
+            if field in required and not given:
+                raise CaseError(f"{key}.{field}", f"required for kind {probe.kind!r}")
+            if given and field not in required + optional:
+                raise CaseError(f"{key}.{field}", f"not used by kind {probe.kind!r}")
+        if probe.kind == "pressure":
+            _check_point(f"{key}.point", probe.point, case)
+        elif probe.kind == "front" and AXES.index(probe.axis) >= dim:
+            raise CaseError(f"{key}.axis", f"{probe.axis!r} is not an axis in dimension {dim}")
+        elif probe.kind == "wall_force" and probe.wall not in walls:
+            raise CaseError(f"{key}.wall", f"no [[walls]] entry is named {probe.wall!r}")
+        for column in probe.columns(dim):
+            if column in columns:
+                raise CaseError(f"{key}.name", f"history column {column!r} is also written by {columns[column]}")
+            columns[column] = key
+
+
+def _check_point(key: str, point, case: Case) -> None:
+    _check_length(key, point, case.dim)
+    if case.domain is None:
+        # Without [domain] the domain follows from the particles; builders.domain_bounds checks then.
+        return
+    lo, hi = case.domain.min, case.domain.max
+    if any(not lo[a] <= point[a] <= hi[a] for a in range(case.dim)):
+        raise CaseError(key, f"{fmt_vector(point)} lies outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")

@@ -1,0 +1,143 @@
+"""The ``sphfsi`` command line: run, list, check and report cases.
+
+``sphfsi run [CASE] [-o OUT] [--set KEY=VALUE ...] [--overwrite] [--quiet] [--restart OUT]``
+    Run a case (a .toml path or a built-in name, default ``dam-break-2d``) into OUT (default
+    ``./<case name>``). With ``--restart OUT`` the run in OUT continues from its last checkpoint; the
+    case is then, unless named, the ``case.toml`` the run wrote into OUT.
+``sphfsi cases``
+    List the built-in cases.
+``sphfsi check CASE [--set ...]``
+    Validate a case and show its particle counts, smoothing length and stable time step.
+``sphfsi report OUT``
+    Plot the history of the run in OUT.
+
+A mistake in a case or on the command line (:class:`~sphfsi.errors.CaseError`) is printed as one line
+``error: KEY: REASON`` on stderr, with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from sphfsi.errors import CaseError
+
+DEFAULT_CASE = "dam-break-2d"
+# The resolved case that a run writes into its output folder; --restart reads it back.
+RUN_CASE_FILE = "case.toml"
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sphfsi", description="SPH fluid-structure interaction solver.")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = commands.add_parser("run", help="run a case")
+    run.add_argument("case", nargs="?", metavar="CASE", help=f"case file or built-in case (default {DEFAULT_CASE})")
+    run.add_argument("-o", "--out", type=Path, help="output folder (default ./<case name>)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case value")
+    run.add_argument("--overwrite", action="store_true", help="write into a non-empty output folder")
+    run.add_argument("--quiet", action="store_true", help="print nothing while running")
+    run.add_argument("--restart", type=Path, metavar="OUT", help="continue the run in OUT from its checkpoint")
+
+    commands.add_parser("cases", help="list the built-in cases")
+
+    check = commands.add_parser("check", help="validate a case and show its size and time step")
+    check.add_argument("case", metavar="CASE")
+    check.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case value")
+
+    report = commands.add_parser("report", help="plot the history of a finished run")
+    report.add_argument("out", type=Path, metavar="OUT")
+    return parser
+
+
+def _is_empty(folder: Path) -> bool:
+    return not folder.exists() or (folder.is_dir() and not any(folder.iterdir()))
+
+
+def _run(args) -> None:
+    from sphfsi.case.loader import load_case
+    from sphfsi.run import run_case
+
+    if args.restart is not None:
+        if args.out is not None and args.out.resolve() != args.restart.resolve():
+            raise CaseError("-o", "with --restart the output folder is the one restarted; leave out -o")
+        out = args.restart
+        if not out.is_dir():
+            raise CaseError("--restart", f"{out} is not the folder of an earlier run")
+        if args.case is None and not (out / RUN_CASE_FILE).is_file():
+            raise CaseError("--restart", f"{out} holds no {RUN_CASE_FILE} of an earlier run; name the CASE")
+        case = load_case(args.case if args.case is not None else out / RUN_CASE_FILE, args.set)
+    else:
+        case = load_case(args.case if args.case is not None else DEFAULT_CASE, args.set)
+        out = args.out if args.out is not None else Path.cwd() / case.name
+        if out.exists() and not out.is_dir():
+            raise CaseError("OUT", f"{out} is not a folder")
+        if not args.overwrite and not _is_empty(out):
+            raise CaseError("OUT", f"{out} is not empty; use --overwrite or another -o")
+    summary = run_case(case, out, restart=args.restart is not None, quiet=args.quiet)
+    if not args.quiet:
+        status = "done" if summary["completed"] else "interrupted, checkpoint written"
+        print(
+            f"{case.name}: {status}: {summary['steps']} steps to t = {summary['end_time']:.6g} s "
+            f"in {summary['wall_time_s']:.1f} s ({summary['particle_steps_per_s']:.3g} particle-steps/s), "
+            f"results in {out}"
+        )
+
+
+def _cases() -> None:
+    from sphfsi.case.loader import list_builtin_cases
+
+    cases = list_builtin_cases()
+    width = max(len(name) for name, _ in cases)
+    for name, description in cases:
+        print(f"{name:<{width}}  {description}")
+
+
+def _check(args) -> None:
+    from sphfsi.case.loader import load_case
+    from sphfsi.run import check_case
+
+    case = load_case(args.case, args.set)
+    info = check_case(case)
+    print(f"case {case.name}: {case.dim}D, dx = {case.discretisation.dx:.6g} m, h = {info['h']:.6g} m")
+    width = max(len(name) for name in info["particles"])
+    for name, count in info["particles"].items():
+        print(f"  {name:<{width}}  {count:>10d} particles")
+    print(f"  {'total':<{width}}  {info['total_particles']:>10d} particles")
+    print(f"stable time step {info['stable_dt']:.6g} s")
+
+
+def _report(args) -> None:
+    from sphfsi.report.plots import make_report
+
+    for path in make_report(args.out):
+        print(path)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exit_:
+        # argparse exits on --help (0) and on usage errors (2); main reports that as its status.
+        return int(exit_.code or 0)
+    try:
+        if args.command == "run":
+            _run(args)
+        elif args.command == "cases":
+            _cases()
+        elif args.command == "check":
+            _check(args)
+        else:
+            _report(args)
+    except CaseError as err:
+        # One line, so that scripts and users see the key and the reason together.
+        print("error: " + str(err).replace("\n", " "), file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,164 @@
+"""The fluid's rates of change as gathers over the neighbour list (paper eqs. 4-6).
+
+Momentum, eq. (4) with Monaghan's artificial viscosity (method.md 4.3-4.4)::
+
+    dv_i/dt = - sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2 + Pi_ij) grad_i W_ij + g
+
+Continuity, eq. (5), exactly as the paper writes it (it leaves a uniform flow's density unchanged)::
+
+    drho_i/dt = rho_i sum_j (m_j / rho_j) (v_i - v_j) . grad_i W_ij
+
+Each loop owns one destination particle ``i`` and writes only its own entries, so no two threads ever
+write the same memory and the results do not depend on the thread count. Wall particles are ordinary
+neighbours ``j`` (their p, rho and ghost velocity come from :mod:`sphfsi.fluid.walls`); only fluid
+particles are destinations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..kernels import b3_shape, gradient_factor, normalisation
+from ..particles import FLUID
+from .eos import pressure
+from .viscosity import monaghan_mu, monaghan_pi
+
+
+@njit(parallel=True, cache=True)
+def update_pressure(rho, rho0, c0, kind, background_pressure, pressure_min, p):
+    """Equation of state (6) for every fluid particle, with the optional cavitation cut-off."""
+    for i in prange(rho.shape[0]):
+        if kind[i] == FLUID:
+            p[i] = max(pressure(rho[i], rho0[i], c0[i], background_pressure), pressure_min)
+
+
+@njit(inline="always", cache=True)
+def _component(a, i, k):
+    """a[i, k], or 0 beyond the array's dimension: lets one kernel keep 3 scalar accumulators in 1D-3D."""
+    return a[i, k] if k < a.shape[1] else 0.0
+
+
+@njit(parallel=True, cache=True)
+def momentum_rate(
+    x, v, rho, p, m, c0, kind, no_slip, v_ghost, neighbours, counts, h, alpha, beta, gravity, accel, accel_viscous, signal
+):
+    """``accel`` (N, d): eq. (4) plus gravity; ``accel_viscous`` (N, d): its artificial-viscosity part;
+    ``signal`` (N,): c0 + |v| + 0.6 (alpha c0 + beta max|mu|), the signal speed for the time step (m/s)."""
+    n, dim = x.shape
+    sigma = normalisation(dim, h)
+    support2 = 4.0 * h * h
+    for i in prange(n):
+        if kind[i] != FLUID:
+            for k in range(dim):
+                accel[i, k] = 0.0
+                accel_viscous[i, k] = 0.0
+            signal[i] = 0.0
+            continue
+        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
+        vi0, vi1, vi2 = _component(v, i, 0), _component(v, i, 1), _component(v, i, 2)
+        a0 = a1 = a2 = 0.0
+        av0 = av1 = av2 = 0.0
+        mu_max = 0.0
+        pi_term = p[i] / (rho[i] * rho[i])
+        for s in range(counts[i]):
+            j = neighbours[i, s]
+            d0 = xi0 - _component(x, j, 0)
+            d1 = xi1 - _component(x, j, 1)
+            d2 = xi2 - _component(x, j, 2)
+            r2 = d0 * d0 + d1 * d1 + d2 * d2
+            if r2 >= support2 or r2 == 0.0:
+                continue
+            factor = gradient_factor(math.sqrt(r2), h, sigma)
+            coeff = pi_term + p[j] / (rho[j] * rho[j])
+            viscous = 0.0
+            if kind[j] == FLUID:
+                vdotx = (vi0 - _component(v, j, 0)) * d0 + (vi1 - _component(v, j, 1)) * d1 + (vi2 - _component(v, j, 2)) * d2
+            elif no_slip[j] == 1:
+                vdotx = (
+                    (vi0 - _component(v_ghost, j, 0)) * d0
+                    + (vi1 - _component(v_ghost, j, 1)) * d1
+                    + (vi2 - _component(v_ghost, j, 2)) * d2
+                )
+            else:
+                vdotx = 0.0
+            if vdotx < 0.0:
+                mu = monaghan_mu(h, vdotx, r2)
+                viscous = monaghan_pi(alpha, beta, 0.5 * (c0[i] + c0[j]), 0.5 * (rho[i] + rho[j]), mu)
+                mu_max = max(mu_max, -mu)
+            total = m[j] * (coeff + viscous) * factor
+            a0 -= total * d0
+            a1 -= total * d1
+            a2 -= total * d2
+            if viscous != 0.0:
+                visc = m[j] * viscous * factor
+                av0 -= visc * d0
+                av1 -= visc * d1
+                av2 -= visc * d2
+        a = (a0, a1, a2)
+        av = (av0, av1, av2)
+        speed2 = vi0 * vi0 + vi1 * vi1 + vi2 * vi2
+        for k in range(dim):
+            accel[i, k] = a[k] + gravity[k]
+            accel_viscous[i, k] = av[k]
+        signal[i] = c0[i] + math.sqrt(speed2) + 0.6 * (alpha * c0[i] + beta * mu_max)
+
+
+@njit(parallel=True, cache=True)
+def continuity_rate(x, v, v_wall, rho, m, kind, neighbours, counts, h, drho):
+    """``drho`` (N,): eq. (5) for fluid particles (0 for walls), with the fluid velocities ``v`` and, for
+    wall neighbours, the wall velocities ``v_wall`` of :func:`sphfsi.fluid.walls.extrapolate_wall_state`."""
+    n, dim = x.shape
+    sigma = normalisation(dim, h)
+    support2 = 4.0 * h * h
+    for i in prange(n):
+        if kind[i] != FLUID:
+            drho[i] = 0.0
+            continue
+        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
+        vi0, vi1, vi2 = _component(v, i, 0), _component(v, i, 1), _component(v, i, 2)
+        total = 0.0
+        for s in range(counts[i]):
+            j = neighbours[i, s]
+            d0 = xi0 - _component(x, j, 0)
+            d1 = xi1 - _component(x, j, 1)
+            d2 = xi2 - _component(x, j, 2)
+            r2 = d0 * d0 + d1 * d1 + d2 * d2
+            if r2 >= support2 or r2 == 0.0:
+                continue
+            vj = v if kind[j] == FLUID else v_wall
+            vdotx = (vi0 - _component(vj, j, 0)) * d0 + (vi1 - _component(vj, j, 1)) * d1 + (vi2 - _component(vj, j, 2)) * d2
+            total += m[j] / rho[j] * vdotx * gradient_factor(math.sqrt(r2), h, sigma)
+        drho[i] = rho[i] * total
+
+
+@njit(parallel=True, cache=True)
+def shepard_density(x, rho, m, kind, neighbours, counts, h, rho_out):
+    """Shepard filter (method.md 4.7): rho_i = sum_j m_j W_ij / sum_j (m_j / rho_j) W_ij over the fluid,
+    j = i included; wall particles keep their density."""
+    n, dim = x.shape
+    sigma = normalisation(dim, h)
+    w0 = sigma * b3_shape(0.0)
+    for i in prange(n):
+        if kind[i] != FLUID:
+            rho_out[i] = rho[i]
+            continue
+        num = m[i] * w0
+        den = m[i] / rho[i] * w0
+        for s in range(counts[i]):
+            j = neighbours[i, s]
+            if kind[j] != FLUID:
+                continue
+            r2 = 0.0
+            for k in range(dim):
+                d = x[i, k] - x[j, k]
+                r2 += d * d
+            q = math.sqrt(r2) / h
+            if q >= 2.0:
+                continue
+            wij = sigma * b3_shape(q)
+            num += m[j] * wij
+            den += m[j] / rho[j] * wij
+        rho_out[i] = num / den

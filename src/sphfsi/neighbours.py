@@ -1,0 +1,185 @@
+"""O(N) neighbour search with a cell list (method.md section 3).
+
+The domain box ``[lo, hi]`` is cut into cells at least as large as the search radius, so every pair
+closer than the radius lies in the same or in adjacent cells (3^d cells to visit). Particles outside
+the box are clamped into the border cells: the search stays exact (clamping is monotone and keeps
+neighbouring cell indices at most one apart), it only gets slower for the few particles out there.
+
+The neighbour list has a fixed capacity per particle, as in JAX-MD: a build reports the largest count it
+met, and the caller grows the list and rebuilds when that count exceeds the capacity, instead of
+silently losing pairs. Each row lists the neighbours of one particle (never itself) in a fixed order (cells
+in offset order, ascending particle index inside a cell), so every sum over it is reproducible bit for
+bit whatever the number of threads.
+
+Shapes: ``x`` (N, d); ``neighbours`` (N, capacity) int32; ``counts`` (N,) int32.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+
+@dataclass(frozen=True)
+class CellGrid:
+    """A regular grid of cells over the box ``[lo, hi]``; ``cells_per_axis`` (d,) int64."""
+
+    lo: np.ndarray
+    inverse_cell_size: np.ndarray
+    cells_per_axis: np.ndarray
+    offsets: np.ndarray  # (3^d, d) int64: the cell and its neighbours
+
+    @property
+    def n_cells(self) -> int:
+        return int(np.prod(self.cells_per_axis))
+
+
+def make_cell_grid(lo, hi, radius: float, n_particles: int) -> CellGrid:
+    """A grid whose cells are at least ``radius`` wide, with at most ``max(8 N, 4096)`` cells."""
+    lo = np.asarray(lo, dtype=np.float64)
+    hi = np.asarray(hi, dtype=np.float64)
+    extent = np.maximum(hi - lo, radius)
+    size = radius
+    max_cells = max(8 * n_particles, 4096)
+    while True:
+        cells = np.maximum(np.floor(extent / size).astype(np.int64), 1)
+        if np.prod(cells) <= max_cells:
+            break
+        size *= 1.25
+    dim = lo.shape[0]
+    offsets = np.array(list(itertools.product((-1, 0, 1), repeat=dim)), dtype=np.int64)
+    return CellGrid(lo=lo, inverse_cell_size=cells / extent, cells_per_axis=cells, offsets=offsets)
+
+
+@njit(inline="always", cache=True)
+def _cell_coordinate(xk, lo, inverse_size, n):
+    c = int(np.floor((xk - lo) * inverse_size))
+    if c < 0:
+        return 0
+    if c >= n:
+        return n - 1
+    return c
+
+
+@njit(cache=True)
+def cell_keys(x, lo, inverse_cell_size, cells_per_axis):
+    """Linear cell index of every particle (row-major, last axis fastest)."""
+    n, dim = x.shape
+    keys = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        key = 0
+        for k in range(dim):
+            key = key * cells_per_axis[k] + _cell_coordinate(x[i, k], lo[k], inverse_cell_size[k], cells_per_axis[k])
+        keys[i] = key
+    return keys
+
+
+@njit(cache=True)
+def _bin_particles(keys, n_cells):
+    """Counting sort by cell: particles of cell c are ``members[start[c]:start[c + 1]]``, ascending."""
+    start = np.zeros(n_cells + 1, dtype=np.int64)
+    for i in range(keys.shape[0]):
+        start[keys[i] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    members = np.empty(keys.shape[0], dtype=np.int64)
+    for i in range(keys.shape[0]):
+        members[fill[keys[i]]] = i
+        fill[keys[i]] += 1
+    return start, members
+
+
+@njit(parallel=True, cache=True)
+def _gather_neighbours(x, radius, lo, inverse_cell_size, cells_per_axis, offsets, start, members, neighbours, counts):
+    n, dim = x.shape
+    capacity = neighbours.shape[1]
+    r2max = radius * radius
+    cell = np.empty((n, dim), dtype=np.int64)
+    for i in prange(n):
+        for k in range(dim):
+            cell[i, k] = _cell_coordinate(x[i, k], lo[k], inverse_cell_size[k], cells_per_axis[k])
+    for i in prange(n):
+        count = 0
+        for o in range(offsets.shape[0]):
+            key = 0
+            inside = True
+            for k in range(dim):
+                c = cell[i, k] + offsets[o, k]
+                if c < 0 or c >= cells_per_axis[k]:
+                    inside = False
+                    break
+                key = key * cells_per_axis[k] + c
+            if not inside:
+                continue
+            for s in range(start[key], start[key + 1]):
+                j = members[s]
+                if j == i:
+                    continue
+                r2 = 0.0
+                for k in range(dim):
+                    dx = x[i, k] - x[j, k]
+                    r2 += dx * dx
+                if r2 < r2max:
+                    if count < capacity:
+                        neighbours[i, count] = j
+                    count += 1
+        counts[i] = count
+
+
+def default_capacity(dim: int, radius: float, spacing: float) -> int:
+    """Room for twice the lattice neighbour count within ``radius``, which compression never reaches."""
+    unit_ball = {1: 2.0, 2: np.pi, 3: 4.0 * np.pi / 3.0}[dim]
+    return int(2.0 * unit_ball * (radius / spacing) ** dim) + 8
+
+
+@dataclass
+class NeighbourList:
+    neighbours: np.ndarray
+    counts: np.ndarray
+
+    @property
+    def capacity(self) -> int:
+        return self.neighbours.shape[1]
+
+
+def build_neighbour_list(x: np.ndarray, radius: float, grid: CellGrid, capacity: int) -> NeighbourList:
+    """All pairs closer than ``radius``; grows the capacity (and rebuilds) when a row overflows."""
+    keys = cell_keys(x, grid.lo, grid.inverse_cell_size, grid.cells_per_axis)
+    start, members = _bin_particles(keys, grid.n_cells)
+    while True:
+        neighbours = np.empty((x.shape[0], capacity), dtype=np.int32)
+        counts = np.empty(x.shape[0], dtype=np.int32)
+        _gather_neighbours(
+            x, radius, grid.lo, grid.inverse_cell_size, grid.cells_per_axis, grid.offsets, start, members, neighbours, counts
+        )
+        largest = int(counts.max()) if counts.size else 0
+        if largest <= capacity:
+            return NeighbourList(neighbours, counts)
+        capacity = int(1.5 * largest) + 1
+
+
+def cell_order(x: np.ndarray, grid: CellGrid) -> np.ndarray:
+    """A permutation that sorts particles by cell (stable), for memory locality."""
+    keys = cell_keys(x, grid.lo, grid.inverse_cell_size, grid.cells_per_axis)
+    return np.argsort(keys, kind="stable")
+
+
+def brute_force_pairs(x: np.ndarray, radius: float) -> set[tuple[int, int]]:
+    """Reference: every ordered pair (i, j), i != j, closer than ``radius``, by direct O(N^2) distances."""
+    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1)
+    i, j = np.nonzero(d2 < radius * radius)
+    keep = i != j
+    return set(zip(i[keep].tolist(), j[keep].tolist()))
+
+
+def pairs_of(nlist: NeighbourList) -> set[tuple[int, int]]:
+    """The ordered pairs held by a neighbour list."""
+    out = set()
+    for i in range(nlist.counts.shape[0]):
+        for j in nlist.neighbours[i, : nlist.counts[i]]:
+            out.add((i, int(j)))
+    return out

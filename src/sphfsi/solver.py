@@ -1,0 +1,249 @@
+"""The explicit time loop (method.md sections 4.10 and 8): leapfrog with a variable step.
+
+State at step n: positions x^n and densities rho^n at integer times, fluid velocities v^{n-1/2} at half
+steps, and the step size dt^{n-1/2} that led here. One step is::
+
+    1  neighbour list at x^n (cell list); every ``reorder_every`` steps the particles are first sorted
+       by cell, every ``shepard_every`` steps the density is Shepard-filtered
+    2  p^n from the equation of state; wall particles extrapolate p, rho and ghost velocity
+    3  a^n = momentum (4) + artificial viscosity (with v^{n-1/2}) + g
+    4  dt^{n+1/2} from the CFL and force criteria (growth at most 10 % a step)
+    5  kick:   v^{n+1/2} = v^{n-1/2} + dt^n a^n,   dt^n = (dt^{n-1/2} + dt^{n+1/2}) / 2
+    6  rho^{n+1} = rho^n + dt^{n+1/2} drho/dt(x^n, v^{n+1/2})            continuity (5)
+    7  drift:  x^{n+1} = x^n + dt^{n+1/2} v^{n+1/2}   (walls move at their prescribed velocity)
+
+The first step has dt^{-1/2} = 0, i.e. a half kick from v^0. Between phases 4 and 5 the state is
+synchronised at t^n (velocity ``v^{n-1/2} + dt^{n-1/2} a^n / 2``): that is where observers sample it, so
+that output never changes the trajectory. The energy dissipated by the artificial viscosity and the work
+of moving walls are accumulated at the kicks with the same synchronised velocities.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from .fluid.rates import continuity_rate, momentum_rate, shepard_density, update_pressure
+from .fluid.timestep import stable_time_step
+from .fluid.walls import extrapolate_wall_state, wall_particle_forces
+from .neighbours import CellGrid, NeighbourList, build_neighbour_list, cell_order, default_capacity, make_cell_grid
+from .particles import FLUID, WALL, ParticleSet
+
+GROWTH_LIMIT = 1.1
+
+
+@dataclass(frozen=True)
+class FluidParameters:
+    """Numerical and physical constants of the fluid model (SI)."""
+
+    h: float
+    spacing: float
+    alpha: float
+    beta: float
+    gravity: np.ndarray
+    background_pressure: float = 0.0
+    pressure_min: float = -np.inf
+    cfl: float = 0.25
+    shepard_every: int = 0
+    reorder_every: int = 20
+    domain_lo: np.ndarray | None = None
+    domain_hi: np.ndarray | None = None
+
+    @property
+    def support_radius(self) -> float:
+        return 2.0 * self.h
+
+
+@dataclass
+class State:
+    """Everything a run needs to continue: a checkpoint is this, saved."""
+
+    particles: ParticleSet
+    time: float = 0.0
+    step: int = 0
+    dt_previous: float = 0.0
+    dissipated: float = 0.0
+    wall_work: float = 0.0
+
+
+@dataclass
+class Workspace:
+    """Scratch arrays of one step; derived from the state, never saved."""
+
+    grid: CellGrid
+    capacity: int
+    accel: np.ndarray
+    accel_viscous: np.ndarray
+    signal: np.ndarray
+    drho: np.ndarray
+    v_ghost: np.ndarray
+    v_wall_continuity: np.ndarray
+    scratch: np.ndarray
+    wall_force: np.ndarray
+    fluid_mask: np.ndarray
+    moving_walls: bool
+    neighbours: NeighbourList | None = None
+    dt_next: float = 0.0
+    power_viscous: float = 0.0
+    power_walls: float = 0.0
+    timings: dict = field(default_factory=dict)
+
+
+def make_workspace(state: State, params: FluidParameters) -> Workspace:
+    ps = state.particles
+    n, dim = ps.x.shape
+    lo = params.domain_lo if params.domain_lo is not None else ps.x.min(axis=0) - 2 * params.support_radius
+    hi = params.domain_hi if params.domain_hi is not None else ps.x.max(axis=0) + 2 * params.support_radius
+    walls = ps.kind == WALL
+    return Workspace(
+        grid=make_cell_grid(lo, hi, params.support_radius, n),
+        capacity=default_capacity(dim, params.support_radius, params.spacing),
+        accel=np.zeros((n, dim)),
+        accel_viscous=np.zeros((n, dim)),
+        signal=np.zeros(n),
+        drho=np.zeros(n),
+        v_ghost=np.zeros((n, dim)),
+        v_wall_continuity=np.zeros((n, dim)),
+        scratch=np.zeros(n),
+        wall_force=np.zeros((n, dim)),
+        fluid_mask=ps.kind == FLUID,
+        moving_walls=bool(np.any(ps.v[walls] != 0.0)) if walls.any() else False,
+    )
+
+
+def compute_forces(state: State, params: FluidParameters, ws: Workspace, end_time: float = np.inf) -> None:
+    """Phases 1-4: neighbours, pressures, accelerations a^n and the next step dt^{n+1/2}."""
+    if params.reorder_every and state.step % params.reorder_every == 0:
+        state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
+        ws.fluid_mask = state.particles.kind == FLUID
+    ps = state.particles
+    ws.neighbours = build_neighbour_list(ps.x, params.support_radius, ws.grid, ws.capacity)
+    ws.capacity = ws.neighbours.capacity
+    nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
+    if params.shepard_every and state.step > 0 and state.step % params.shepard_every == 0:
+        shepard_density(ps.x, ps.rho, ps.m, ps.kind, nb, counts, params.h, ws.scratch)
+        ps.rho[:] = ws.scratch
+    update_pressure(ps.rho, ps.rho0, ps.c0, ps.kind, params.background_pressure, params.pressure_min, ps.p)
+    extrapolate_wall_state(
+        ps.x, ps.v, ps.rho, ps.p, ps.m, ps.kind, ps.no_slip, ps.rho0, ps.c0, nb, counts, params.h, params.gravity,
+        params.background_pressure, params.pressure_min, ws.v_ghost, ws.v_wall_continuity,
+    )
+    momentum_rate(
+        ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ps.no_slip, ws.v_ghost, nb, counts, params.h,
+        params.alpha, params.beta, params.gravity, ws.accel, ws.accel_viscous, ws.signal,
+    )
+    dt = stable_time_step(ws.signal, ws.accel, ws.fluid_mask, params.h, params.cfl)
+    if not np.isfinite(dt):
+        dt = params.cfl * params.h / max(float(ps.c0.max()), 1e-30)
+    if state.dt_previous > 0.0:
+        dt = min(dt, GROWTH_LIMIT * state.dt_previous)
+    remaining = end_time - state.time
+    if 0.0 < remaining < dt * (1.0 + 1e-9):
+        dt = remaining
+    ws.dt_next = dt
+    ws.power_viscous = _power(ws.accel_viscous, ps.v, ws.accel, 0.5 * state.dt_previous, ps.m, ps.kind)
+    ws.power_walls = 0.0
+    if ws.moving_walls:
+        wall_particle_forces(
+            ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ps.no_slip, ws.v_ghost, nb, counts, params.h,
+            params.alpha, params.beta, ws.wall_force,
+        )
+        ws.power_walls = -_wall_power(ws.wall_force, ps.v, ps.kind)
+
+
+def synchronised_velocity(state: State, ws: Workspace) -> np.ndarray:
+    """v^n = v^{n-1/2} + dt^{n-1/2} a^n / 2 (the walls' prescribed velocity for wall particles)."""
+    ps = state.particles
+    v = ps.v.copy()
+    v[ws.fluid_mask] += 0.5 * state.dt_previous * ws.accel[ws.fluid_mask]
+    return v
+
+
+def advance(state: State, params: FluidParameters, ws: Workspace) -> float:
+    """Phases 5-7; returns the step size dt^{n+1/2} taken."""
+    ps = state.particles
+    dt = ws.dt_next
+    dt_kick = 0.5 * (state.dt_previous + dt)
+    power_viscous = _kick(ps.v, ws.accel, ws.accel_viscous, dt_kick, ps.m, ps.kind)
+    state.dissipated -= power_viscous * dt_kick
+    state.wall_work += ws.power_walls * dt_kick
+    nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
+    continuity_rate(ps.x, ps.v, ws.v_wall_continuity, ps.rho, ps.m, ps.kind, nb, counts, params.h, ws.drho)
+    _drift(ps.x, ps.v, ps.rho, ws.drho, dt)
+    state.time += dt
+    state.step += 1
+    state.dt_previous = dt
+    return dt
+
+
+def energy_now(state: State, params: FluidParameters, ws: Workspace) -> dict[str, float]:
+    """The energy budget at t^n (call between :func:`compute_forces` and :func:`advance`)."""
+    from .fluid.energy import fluid_energies
+
+    ps = state.particles
+    v = synchronised_velocity(state, ws)
+    kinetic, internal, potential = fluid_energies(
+        ps.x, v, ps.rho, ps.m, ps.rho0, ps.c0, ps.kind, params.gravity, params.background_pressure
+    )
+    half = 0.5 * state.dt_previous
+    dissipated = state.dissipated - ws.power_viscous * half
+    wall_work = state.wall_work + ws.power_walls * half
+    return {
+        "kinetic": kinetic,
+        "internal": internal,
+        "potential": potential,
+        "dissipated": dissipated,
+        "wall_work": wall_work,
+        "total": kinetic + internal + potential + dissipated - wall_work,
+    }
+
+
+@njit(cache=True)
+def _power(accel_viscous, v, accel, half_dt, m, kind):
+    """sum_i m_i a_visc_i . v^n_i over the fluid, with v^n = v^{n-1/2} + half_dt a^n."""
+    total = 0.0
+    for i in range(v.shape[0]):
+        if kind[i] != FLUID:
+            continue
+        dot = 0.0
+        for k in range(v.shape[1]):
+            dot += accel_viscous[i, k] * (v[i, k] + half_dt * accel[i, k])
+        total += m[i] * dot
+    return total
+
+
+@njit(cache=True)
+def _wall_power(force, v, kind):
+    total = 0.0
+    for i in range(v.shape[0]):
+        if kind[i] != WALL:
+            continue
+        for k in range(v.shape[1]):
+            total += force[i, k] * v[i, k]
+    return total
+
+
+@njit(cache=True)
+def _kick(v, accel, accel_viscous, dt_kick, m, kind):
+    """v += dt_kick a for the fluid; returns the viscous power at the mid-kick velocity (W)."""
+    total = 0.0
+    for i in range(v.shape[0]):
+        if kind[i] != FLUID:
+            continue
+        dot = 0.0
+        for k in range(v.shape[1]):
+            dv = dt_kick * accel[i, k]
+            dot += accel_viscous[i, k] * (v[i, k] + 0.5 * dv)
+            v[i, k] += dv
+        total += m[i] * dot
+    return total
+
+
+@njit(cache=True)
+def _drift(x, v, rho, drho, dt):
+    for i in range(x.shape[0]):
+        rho[i] += dt * drho[i]
+        for k in range(x.shape[1]):
+            x[i, k] += dt * v[i, k]
