@@ -34,7 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = commands.add_parser("run", help="run a case")
-    run.add_argument("case", nargs="?", metavar="CASE", help=f"case file or built-in case (default {DEFAULT_CASE})")
+    run.add_argument("case", nargs="?", metavar="CASE", help=f"case file or built-in (default {DEFAULT_CASE})")
     run.add_argument("-o", "--out", type=Path, help="output folder (default ./<case name>)")
     run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case value")
     run.add_argument("--overwrite", action="store_true", help="write into a non-empty output folder")

@@ -95,27 +95,33 @@ def _bin_particles(keys, n_cells):
 
 @njit(parallel=True, cache=True)
 def _gather_neighbours(x, radius, lo, inverse_cell_size, cells_per_axis, offsets, start, members, neighbours, counts):
+    """Cells that differ only in the last (fastest) axis have consecutive keys, so the 3 cells of one
+    row are one contiguous run of ``members``: 3^(d-1) runs to visit instead of 3^d cells."""
     n, dim = x.shape
     capacity = neighbours.shape[1]
     r2max = radius * radius
-    cell = np.empty((n, dim), dtype=np.int64)
-    for i in prange(n):
-        for k in range(dim):
-            cell[i, k] = _cell_coordinate(x[i, k], lo[k], inverse_cell_size[k], cells_per_axis[k])
+    last = dim - 1
+    n_last = cells_per_axis[last]
     for i in prange(n):
         count = 0
+        c_last = _cell_coordinate(x[i, last], lo[last], inverse_cell_size[last], n_last)
+        first_last = max(c_last - 1, 0)
+        end_last = min(c_last + 1, n_last - 1)
         for o in range(offsets.shape[0]):
+            if offsets[o, last] != 0:
+                continue
             key = 0
             inside = True
-            for k in range(dim):
-                c = cell[i, k] + offsets[o, k]
+            for k in range(last):
+                c = _cell_coordinate(x[i, k], lo[k], inverse_cell_size[k], cells_per_axis[k]) + offsets[o, k]
                 if c < 0 or c >= cells_per_axis[k]:
                     inside = False
                     break
                 key = key * cells_per_axis[k] + c
             if not inside:
                 continue
-            for s in range(start[key], start[key + 1]):
+            row = key * n_last
+            for s in range(start[row + first_last], start[row + end_last + 1]):
                 j = members[s]
                 if j == i:
                     continue

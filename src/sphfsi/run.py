@@ -89,7 +89,6 @@ def build_model(case) -> Model:
         else:
             probes.append(Probe(spec.name, "wall_force", wall_body=walls_by_name[spec.wall]))
     end = case.time.end
-    history_every = case.output.history_every if case.output.history_every is not None else end / 500.0
     return Model(
         state=solver.State(particles),
         params=params,
@@ -100,7 +99,7 @@ def build_model(case) -> Model:
         max_steps=case.time.max_steps,
         frames=case.output.frames,
         checkpoint_every=case.output.checkpoint_every,
-        history_every=history_every,
+        history_every=case.output.history_every,
         name=case.case.name,
         dx=dx,
     )
@@ -221,6 +220,7 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "frames").mkdir(exist_ok=True)
     model = build_model(case)
     n_bodies = len(model.body_names)
     initial_masses = body_masses(model.state.particles, n_bodies)
@@ -275,15 +275,17 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
                 finished = st.time >= model.end_time * (1.0 - 1e-12) or (
                     model.max_steps is not None and st.step >= model.max_steps
                 )
-                energy = solver.energy_now(st, params, ws)
-                if energy_start is None:
-                    energy_start = energy["total"]
-                    energy_scale = reference_energy(st.particles, energy, params.gravity)
-                scale = energy_scale + abs(energy["wall_work"])
-                error = (energy["total"] - energy_start) / scale if scale > 0 else 0.0
-                max_error = max(max_error, abs(error))
-                last = {"energy": energy, "relative_error": error}
-                if st.time >= next_history or finished:
+                sample = st.time >= next_history or finished
+                if sample or energy_start is None:
+                    energy = solver.energy_now(st, params, ws)
+                    if energy_start is None:
+                        energy_start = energy["total"]
+                        energy_scale = reference_energy(st.particles, energy, params.gravity)
+                    scale = energy_scale + abs(energy["wall_work"])
+                    error = (energy["total"] - energy_start) / scale if scale > 0 else 0.0
+                    max_error = max(max_error, abs(error))
+                    last = {"energy": energy, "relative_error": error}
+                if sample:
                     row = _history_row(model, ws, energy, error, probe_columns)
                     history.append(row)
                     last["probes"] = row[len(columns) - len(probe_columns):]

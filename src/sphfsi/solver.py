@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from .fluid.rates import continuity_rate, momentum_rate, shepard_density, update_pressure
+from .fluid.rates import continuity_rate, momentum_rate, pressure_terms, shepard_density, update_pressure
 from .fluid.timestep import stable_time_step
 from .fluid.walls import extrapolate_wall_state, wall_particle_forces
 from .neighbours import CellGrid, NeighbourList, build_neighbour_list, cell_order, default_capacity, make_cell_grid
@@ -81,6 +81,8 @@ class Workspace:
     v_ghost: np.ndarray
     v_wall_continuity: np.ndarray
     scratch: np.ndarray
+    pressure_term: np.ndarray
+    volume: np.ndarray
     wall_force: np.ndarray
     fluid_mask: np.ndarray
     moving_walls: bool
@@ -107,6 +109,8 @@ def make_workspace(state: State, params: FluidParameters) -> Workspace:
         v_ghost=np.zeros((n, dim)),
         v_wall_continuity=np.zeros((n, dim)),
         scratch=np.zeros(n),
+        pressure_term=np.zeros(n),
+        volume=np.zeros(n),
         wall_force=np.zeros((n, dim)),
         fluid_mask=ps.kind == FLUID,
         moving_walls=bool(np.any(ps.v[walls] != 0.0)) if walls.any() else False,
@@ -130,8 +134,9 @@ def compute_forces(state: State, params: FluidParameters, ws: Workspace, end_tim
         ps.x, ps.v, ps.rho, ps.p, ps.m, ps.kind, ps.no_slip, ps.rho0, ps.c0, nb, counts, params.h, params.gravity,
         params.background_pressure, params.pressure_min, ws.v_ghost, ws.v_wall_continuity,
     )
+    pressure_terms(ps.p, ps.rho, ps.m, ws.pressure_term, ws.volume)
     momentum_rate(
-        ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ps.no_slip, ws.v_ghost, nb, counts, params.h,
+        ps.x, ps.v, ps.rho, ws.pressure_term, ps.m, ps.c0, ps.kind, ps.no_slip, ws.v_ghost, nb, counts, params.h,
         params.alpha, params.beta, params.gravity, ws.accel, ws.accel_viscous, ws.signal,
     )
     dt = stable_time_step(ws.signal, ws.accel, ws.fluid_mask, params.h, params.cfl)
@@ -170,7 +175,7 @@ def advance(state: State, params: FluidParameters, ws: Workspace) -> float:
     state.dissipated -= power_viscous * dt_kick
     state.wall_work += ws.power_walls * dt_kick
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
-    continuity_rate(ps.x, ps.v, ws.v_wall_continuity, ps.rho, ps.m, ps.kind, nb, counts, params.h, ws.drho)
+    continuity_rate(ps.x, ps.v, ws.v_wall_continuity, ps.rho, ws.volume, ps.kind, nb, counts, params.h, ws.drho)
     _drift(ps.x, ps.v, ps.rho, ws.drho, dt)
     state.time += dt
     state.step += 1

@@ -213,7 +213,7 @@ BAD = [
     (_set("walls", 0, "name", "column"), "walls[0].name", "'column' is already the name of fluid.blocks[0]"),
     (_set("fluid", "blocks", 0, "name", ""), "fluid.blocks[0].name", "must not be empty"),
     (_set("case", "name", "a/b"), "case.name", "path separator"),
-    (_set("probes", 1, "name", "p1"), "probes[1].name", "history column 'p1' is also written by probes[0]"),
+    (_set("probes", 1, "name", "p1"), "probes[1].name", "history column 'p1' is written by probes[0] too"),
     (_set("probes", 1, "name", "force_x"), "probes[2].name", "history column 'force_x'"),
     (_set("probes", 0, "name", "p 1"), "probes[0].name", "letters, digits and '_'"),
     (_set("probes", 0, "name", "time"), "probes[0].name", "reserved"),

@@ -18,7 +18,8 @@ carries the volume dx^d.
 * Solid box wall: the box lattice. Cylinder wall (3D): rings at radii R + (k + 1/2) dx with arc
   spacing close to dx, on the lattice planes along the axis, plus a bottom cap and a lid (unless
   open) of ``layers`` lattice planes, discs reaching the outer radius of the rings.
-* Walls take density rho0 and mass rho0 dx^d, with rho0 and c0 of [fluid] (its defaults without one).
+* Walls take density rho0 and mass rho0 dx^d, with rho0 and c0 of [fluid] (its defaults without one);
+  their velocity and ``wall_velocity`` are the prescribed wall velocity.
 
 Body indices: fluid blocks first, then walls, in case-file order.
 """
@@ -31,7 +32,7 @@ from typing import Literal
 import numpy as np
 from scipy.spatial import cKDTree
 
-from sphfsi.case.schema import AXES, Case, Fluid, FluidBlock, Wall, fmt_vector
+from sphfsi.case.schema import AXES, Case, Fluid, FluidBlock, Wall, fmt_box, fmt_vector
 from sphfsi.errors import CaseError
 from sphfsi.particles import FLUID, WALL, ParticleSet, make_particles
 
@@ -77,7 +78,7 @@ def box_lattice(lo, hi, dx: float) -> np.ndarray:
 
 
 def container_lattice(lo, hi, dx: float, layers: int, open_faces) -> np.ndarray:
-    """Wall particles around the inner box [lo, hi]: ``layers`` rows outside every face not in ``open_faces``."""
+    """Wall particles around the inner box [lo, hi]: ``layers`` rows outside each face not in ``open_faces``."""
     coords, outside = [], []
     for a, (l, h) in enumerate(zip(lo, hi)):
         inner = _centres(l, _count(h - l, dx), dx)
@@ -114,7 +115,9 @@ def cylinder_lattice(center, radius: float, height: float, axis: str, dx: float)
     return _place(center, axis, _disc(radius, dx), w)
 
 
-def cylinder_wall_lattice(center, radius: float, height: float, axis: str, dx: float, layers: int, open_faces) -> np.ndarray:
+def cylinder_wall_lattice(
+    center, radius: float, height: float, axis: str, dx: float, layers: int, open_faces
+) -> np.ndarray:
     """Rings of wall particles around the cylinder, plus a bottom cap and a lid unless open, (N, 3)."""
     base = center[AXES.index(axis)]
     rings = []
@@ -175,15 +178,15 @@ def _check_overlaps(case: Case, bodies: list[Body], parts: list[ParticleSet], dx
     """A fluid particle within dx/2 of a wall particle or of another block's particle is an error."""
     limit = OVERLAP * dx
     trees = [cKDTree(p.x) for p in parts]
-    n_blocks = len(case.blocks)
-    for i in range(n_blocks):
+    for i in range(len(case.blocks)):
         for j, other in enumerate(bodies):
             if j == i or (other.kind == "fluid" and j < i):
                 continue
             distance, _ = trees[j].query(parts[i].x, k=1, distance_upper_bound=limit)
             if np.isfinite(distance).any():
                 what = f"wall {other.name!r}" if other.kind == "wall" else f"fluid block {other.name!r}"
-                raise CaseError(f"fluid.blocks[{i}]", f"overlaps {what} (particles closer than dx/2 = {0.5 * dx:g} m)")
+                reason = f"overlaps {what} (particles closer than dx/2 = {0.5 * dx:g} m)"
+                raise CaseError(f"fluid.blocks[{i}]", reason)
 
 
 def build_particles(case: Case) -> tuple[ParticleSet, list[Body]]:
@@ -210,7 +213,8 @@ def build_particles(case: Case) -> tuple[ParticleSet, list[Body]]:
         parts.append(make_particles(x, kind=WALL, body=len(case.blocks) + j, volume=volume, rho=rho0, rho0=rho0,
                                     c0=c0, velocity=wall.velocity, no_slip=wall.slip == "no-slip",
                                     wall_velocity=wall.velocity))
-    keys = [f"fluid.blocks[{i}]" for i in range(len(case.blocks))] + [f"walls[{j}]" for j in range(len(case.walls))]
+    keys = [f"fluid.blocks[{i}]" for i in range(len(case.blocks))]
+    keys += [f"walls[{j}]" for j in range(len(case.walls))]
     for key, part in zip(keys, parts):
         if part.n == 0:
             raise CaseError(key, f"holds no particles at dx = {dx:g} m (it is thinner than dx/2)")
@@ -232,12 +236,13 @@ def domain_bounds(case: Case, particles: ParticleSet, h: float) -> tuple[np.ndar
         if outside.any():
             body = case_bodies(case)[int(particles.body[np.argmax(outside)])]
             raise CaseError("domain", f"{int(outside.sum())} particles (first of {body.kind} {body.name!r}) "
-                                      f"lie outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")
+                                      f"lie outside the domain {fmt_box(lo, hi)}")
         return lo, hi
     lo, hi = x.min(axis=0), x.max(axis=0)
     grow = DOMAIN_MARGIN * (hi - lo) + DOMAIN_MARGIN_H * h
     lo, hi = lo - grow, hi + grow
     for i, probe in enumerate(case.probes):
         if probe.kind == "pressure" and np.any((np.asarray(probe.point) < lo) | (np.asarray(probe.point) > hi)):
-            raise CaseError(f"probes[{i}].point", f"{fmt_vector(probe.point)} lies outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")
+            reason = f"{fmt_vector(probe.point)} lies outside the domain {fmt_box(lo, hi)}"
+            raise CaseError(f"probes[{i}].point", reason)
     return lo, hi

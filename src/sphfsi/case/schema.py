@@ -196,7 +196,7 @@ class Domain(_Section):
 
 
 class Output(_Section):
-    """``[output]``: number of ParaView frames, checkpoint interval (s, 0 = at the end), history interval (s)."""
+    """``[output]``: ParaView frames, checkpoint interval (s; 0 = only at the end), history interval (s)."""
 
     frames: NonNegativeInt
     checkpoint_every: NonNegativeTime = 0.0
@@ -276,6 +276,11 @@ def fmt_vector(vector) -> str:
     return "[" + ", ".join(f"{c:g}" for c in vector) + "]"
 
 
+def fmt_box(lo, hi) -> str:
+    """``[0, 0] - [1, 2]``: a box for messages."""
+    return f"{fmt_vector(lo)} - {fmt_vector(hi)}"
+
+
 def _check_length(key: str, vector, dim: int) -> None:
     if vector is not None and len(vector) != dim:
         raise CaseError(key, f"expected {dim} components (dimension {dim}), got {len(vector)}")
@@ -286,7 +291,8 @@ def _check_box(key: str, lo, hi, dim: int) -> None:
     _check_length(f"{key}.max", hi, dim)
     for a in range(dim):
         if hi[a] <= lo[a]:
-            raise CaseError(f"{key}.max", f"must exceed min on every axis, got max {fmt_vector(hi)} and min {fmt_vector(lo)}")
+            reason = f"must exceed min on every axis, got max {fmt_vector(hi)} and min {fmt_vector(lo)}"
+            raise CaseError(f"{key}.max", reason)
 
 
 _GEOMETRY = ("min", "max", "center", "radius", "height", "axis", "open")
@@ -336,7 +342,7 @@ def _check_bodies(case: Case) -> None:
         _check_shape(f"walls[{i}]", wall, dim)
         _check_open(f"walls[{i}]", wall, dim)
     if case.fluid is not None and not case.fluid.blocks:
-        raise CaseError("fluid.blocks", "at least one [[fluid.blocks]] entry is required when [fluid] is present")
+        raise CaseError("fluid.blocks", "at least one [[fluid.blocks]] entry is needed when [fluid] is present")
     if not case.blocks and not case.walls:
         raise CaseError("case", "has neither [[fluid.blocks]] nor [[walls]]; there is nothing to simulate")
 
@@ -384,7 +390,7 @@ def _check_domain(case: Case) -> None:
     for i, block in enumerate(case.blocks):
         b_lo, b_hi = block.bounds()
         if any(b_lo[a] < lo[a] or b_hi[a] > hi[a] for a in range(case.dim)):
-            raise CaseError(f"fluid.blocks[{i}]", f"lies outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")
+            raise CaseError(f"fluid.blocks[{i}]", f"lies outside the domain {fmt_box(lo, hi)}")
 
 
 # kind -> (required fields, optional fields) among the kind-specific probe fields
@@ -416,7 +422,7 @@ def _check_probes(case: Case) -> None:
             raise CaseError(f"{key}.wall", f"no [[walls]] entry is named {probe.wall!r}")
         for column in probe.columns(dim):
             if column in columns:
-                raise CaseError(f"{key}.name", f"history column {column!r} is also written by {columns[column]}")
+                raise CaseError(f"{key}.name", f"history column {column!r} is written by {columns[column]} too")
             columns[column] = key
 
 
@@ -427,4 +433,4 @@ def _check_point(key: str, point, case: Case) -> None:
         return
     lo, hi = case.domain.min, case.domain.max
     if any(not lo[a] <= point[a] <= hi[a] for a in range(case.dim)):
-        raise CaseError(key, f"{fmt_vector(point)} lies outside the domain {fmt_vector(lo)} - {fmt_vector(hi)}")
+        raise CaseError(key, f"{fmt_vector(point)} lies outside the domain {fmt_box(lo, hi)}")

@@ -65,8 +65,9 @@ def to_si(value, dimensionality: str, key: str) -> float:
     """``value`` (a number in SI units, or a string with units) as a float in SI base units.
 
     ``dimensionality`` is pint's notation for one of the kinds in ``_KINDS``: length, time, speed,
-    density, pressure, acceleration or ``"[]"`` for a pure number (e.g. ``"[length]/[time]"``). Raises :class:`CaseError` ``(key, "expected a speed such as '1480 m/s', got '3 kg'")`` for a
-    value of the wrong dimension, an unparsable string, or a non-finite result.
+    density, pressure, acceleration or ``"[]"`` for a pure number (e.g. ``"[length]/[time]"``).
+    Raises :class:`CaseError` ``(key, "expected a speed such as '1480 m/s', got '3 kg'")`` for a value
+    of the wrong dimension, an unparsable string, or a non-finite result.
     """
     name, example = _kind(dimensionality)
     article = "an" if name[0] in "aeiou" else "a"

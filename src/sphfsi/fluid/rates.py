@@ -42,10 +42,20 @@ def _component(a, i, k):
 
 
 @njit(parallel=True, cache=True)
+def pressure_terms(p, rho, m, pressure_term, volume):
+    """p / rho^2 (the pressure term of eq. 4) and m / rho (the particle volume of eq. 5), once per
+    particle so that the pair loops divide less."""
+    for i in prange(p.shape[0]):
+        pressure_term[i] = p[i] / (rho[i] * rho[i])
+        volume[i] = m[i] / rho[i]
+
+
+@njit(parallel=True, cache=True)
 def momentum_rate(
-    x, v, rho, p, m, c0, kind, no_slip, v_ghost, neighbours, counts, h, alpha, beta, gravity, accel, accel_viscous, signal
+    x, v, rho, pressure_term, m, c0, kind, no_slip, v_ghost, neighbours, counts, h, alpha, beta, gravity, accel,
+    accel_viscous, signal,
 ):
-    """``accel`` (N, d): eq. (4) plus gravity; ``accel_viscous`` (N, d): its artificial-viscosity part;
+    """``accel`` (N, d): eq. (4) plus gravity, with ``pressure_term`` = p / rho^2; ``accel_viscous`` (N, d): its artificial-viscosity part;
     ``signal`` (N,): c0 + |v| + 0.6 (alpha c0 + beta max|mu|), the signal speed for the time step (m/s)."""
     n, dim = x.shape
     sigma = normalisation(dim, h)
@@ -62,7 +72,7 @@ def momentum_rate(
         a0 = a1 = a2 = 0.0
         av0 = av1 = av2 = 0.0
         mu_max = 0.0
-        pi_term = p[i] / (rho[i] * rho[i])
+        pi_term = pressure_term[i]
         for s in range(counts[i]):
             j = neighbours[i, s]
             d0 = xi0 - _component(x, j, 0)
@@ -72,8 +82,7 @@ def momentum_rate(
             if r2 >= support2 or r2 == 0.0:
                 continue
             factor = gradient_factor(math.sqrt(r2), h, sigma)
-            coeff = pi_term + p[j] / (rho[j] * rho[j])
-            viscous = 0.0
+            coeff = pi_term + pressure_term[j]
             if kind[j] == FLUID:
                 vdotx = (vi0 - _component(v, j, 0)) * d0 + (vi1 - _component(v, j, 1)) * d1 + (vi2 - _component(v, j, 2)) * d2
             elif no_slip[j] == 1:
@@ -84,19 +93,18 @@ def momentum_rate(
                 )
             else:
                 vdotx = 0.0
-            if vdotx < 0.0:
-                mu = monaghan_mu(h, vdotx, r2)
-                viscous = monaghan_pi(alpha, beta, 0.5 * (c0[i] + c0[j]), 0.5 * (rho[i] + rho[j]), mu)
-                mu_max = max(mu_max, -mu)
+            # min(v.x, 0) makes Pi vanish for receding pairs without a branch the CPU would mispredict
+            mu = monaghan_mu(h, min(vdotx, 0.0), r2)
+            viscous = monaghan_pi(alpha, beta, 0.5 * (c0[i] + c0[j]), 0.5 * (rho[i] + rho[j]), mu)
+            mu_max = max(mu_max, -mu)
             total = m[j] * (coeff + viscous) * factor
             a0 -= total * d0
             a1 -= total * d1
             a2 -= total * d2
-            if viscous != 0.0:
-                visc = m[j] * viscous * factor
-                av0 -= visc * d0
-                av1 -= visc * d1
-                av2 -= visc * d2
+            visc = m[j] * viscous * factor
+            av0 -= visc * d0
+            av1 -= visc * d1
+            av2 -= visc * d2
         a = (a0, a1, a2)
         av = (av0, av1, av2)
         speed2 = vi0 * vi0 + vi1 * vi1 + vi2 * vi2
@@ -107,7 +115,7 @@ def momentum_rate(
 
 
 @njit(parallel=True, cache=True)
-def continuity_rate(x, v, v_wall, rho, m, kind, neighbours, counts, h, drho):
+def continuity_rate(x, v, v_wall, rho, volume, kind, neighbours, counts, h, drho):
     """``drho`` (N,): eq. (5) for fluid particles (0 for walls), with the fluid velocities ``v`` and, for
     wall neighbours, the wall velocities ``v_wall`` of :func:`sphfsi.fluid.walls.extrapolate_wall_state`."""
     n, dim = x.shape
@@ -130,7 +138,7 @@ def continuity_rate(x, v, v_wall, rho, m, kind, neighbours, counts, h, drho):
                 continue
             vj = v if kind[j] == FLUID else v_wall
             vdotx = (vi0 - _component(vj, j, 0)) * d0 + (vi1 - _component(vj, j, 1)) * d1 + (vi2 - _component(vj, j, 2)) * d2
-            total += m[j] / rho[j] * vdotx * gradient_factor(math.sqrt(r2), h, sigma)
+            total += volume[j] * vdotx * gradient_factor(math.sqrt(r2), h, sigma)
         drho[i] = rho[i] * total
 
 

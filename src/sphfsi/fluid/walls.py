@@ -28,6 +28,7 @@ from numba import njit, prange
 from ..kernels import b3_shape, gradient_factor, normalisation
 from ..particles import FLUID, WALL
 from .eos import density
+from .rates import _component
 from .viscosity import monaghan_mu, monaghan_pi
 
 
@@ -44,45 +45,52 @@ def extrapolate_wall_state(
             continue
         sum_w = 0.0
         sum_p = 0.0
-        sum_rho_x = np.zeros(dim)
-        sum_v = np.zeros(dim)
-        towards_fluid = np.zeros(dim)
+        rx0 = rx1 = rx2 = 0.0  # sum_f rho_f (x_w - x_f) W_wf
+        sv0 = sv1 = sv2 = 0.0  # sum_f v_f W_wf
+        nf0 = nf1 = nf2 = 0.0  # sum_f V_f (x_f - x_w) W_wf, towards the fluid
         for s in range(counts[w]):
             f = neighbours[w, s]
             if kind[f] != FLUID:
                 continue
-            r2 = 0.0
-            for k in range(dim):
-                d = x[w, k] - x[f, k]
-                r2 += d * d
-            q = math.sqrt(r2) / h
+            d0 = _component(x, w, 0) - _component(x, f, 0)
+            d1 = _component(x, w, 1) - _component(x, f, 1)
+            d2 = _component(x, w, 2) - _component(x, f, 2)
+            q = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / h
             if q >= 2.0:
                 continue
             wwf = sigma * b3_shape(q)
             sum_w += wwf
             sum_p += p[f] * wwf
-            for k in range(dim):
-                sum_rho_x[k] += rho[f] * (x[w, k] - x[f, k]) * wwf
-                sum_v[k] += v[f, k] * wwf
-                towards_fluid[k] += m[f] / rho[f] * (x[f, k] - x[w, k]) * wwf
+            rw = rho[f] * wwf
+            rx0 += rw * d0
+            rx1 += rw * d1
+            rx2 += rw * d2
+            sv0 += _component(v, f, 0) * wwf
+            sv1 += _component(v, f, 1) * wwf
+            sv2 += _component(v, f, 2) * wwf
+            vw = m[f] / rho[f] * wwf
+            nf0 -= vw * d0
+            nf1 -= vw * d1
+            nf2 -= vw * d2
         if sum_w > 0.0:
+            rho_x = (rx0, rx1, rx2)
+            mean_v = (sv0 / sum_w, sv1 / sum_w, sv2 / sum_w)
+            normal = (nf0, nf1, nf2)
             pw = sum_p
-            for k in range(dim):
-                pw += gravity[k] * sum_rho_x[k]
-            pw = max(pw / sum_w, pressure_min)
-            p[w] = pw
-            rho[w] = density(pw, rho0[w], c0[w], background_pressure)
             norm2 = 0.0
             slip_normal = 0.0
             for k in range(dim):
-                v_ghost[w, k] = 2.0 * v[w, k] - sum_v[k] / sum_w
-                norm2 += towards_fluid[k] * towards_fluid[k]
-                slip_normal += (sum_v[k] / sum_w - v[w, k]) * towards_fluid[k]
+                pw += gravity[k] * rho_x[k]
+                norm2 += normal[k] * normal[k]
+                slip_normal += (mean_v[k] - v[w, k]) * normal[k]
+            pw = max(pw / sum_w, pressure_min)
+            p[w] = pw
+            rho[w] = density(pw, rho0[w], c0[w], background_pressure)
             for k in range(dim):
+                v_ghost[w, k] = 2.0 * v[w, k] - mean_v[k]
                 v_continuity[w, k] = v[w, k]
                 if no_slip[w] == 0 and norm2 > 0.0:
-                    slip = sum_v[k] / sum_w - v[w, k]
-                    v_continuity[w, k] += slip - slip_normal * towards_fluid[k] / norm2
+                    v_continuity[w, k] += mean_v[k] - v[w, k] - slip_normal * normal[k] / norm2
         else:
             p[w] = background_pressure
             rho[w] = rho0[w]

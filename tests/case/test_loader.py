@@ -1,0 +1,188 @@
+"""Loading case files: built-in cases, paths, overrides, errors, and the resolved TOML round trip."""
+
+import tomllib
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sphfsi.case.loader import list_builtin_cases, load_case, parse_override, resolved_case_toml
+from sphfsi.errors import CaseError
+
+BUILTIN = ["dam-break-2d", "dam-break-3d", "hydrostatic-2d"]
+
+MINIMAL = """
+[case]
+dimension = 2
+
+[time]
+end = "0.1 s"
+
+[discretisation]
+dx = "1 cm"
+
+[[fluid.blocks]]
+min = [0, 0]
+max = [0.1, 0.1]
+
+[output]
+frames = 2
+"""
+
+
+def test_builtin_cases_are_listed_by_name_with_a_description():
+    cases = list_builtin_cases()
+    assert [name for name, _ in cases] == BUILTIN
+    assert all(description for _, description in cases)
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_builtin_cases_load(name):
+    case = load_case(name)
+    assert case.name == name
+    assert case.output.frames > 0
+    assert case.probes
+
+
+def test_builtin_values():
+    dam = load_case("dam-break-2d")
+    assert dam.discretisation.dx == pytest.approx(0.146 / 60, rel=1e-15)
+    assert dam.fluid.sound_speed == 24.0
+    assert dam.time.end == 0.26
+    assert dam.probes[0].height_max == pytest.approx(0.005)
+    hydro = load_case("hydrostatic-2d")
+    assert hydro.fluid.sound_speed == 1480.0
+    assert [p.point[1] for p in hydro.probes if p.kind == "pressure"] == [0.375, 0.25, 0.125]
+    dam3 = load_case("dam-break-3d")
+    assert dam3.dim == 3 and dam3.walls[1].min == (2.42, 0.3, 0.0)
+
+
+def test_a_path_loads_and_the_name_defaults_to_its_stem(tmp_path):
+    path = tmp_path / "my-case.toml"
+    path.write_text(MINIMAL)
+    assert load_case(path).name == "my-case"
+    assert load_case(str(path)).name == "my-case"
+    path.write_text(MINIMAL.replace("dimension = 2", 'dimension = 2\nname = "other"'))
+    assert load_case(path).name == "other"
+
+
+@pytest.mark.parametrize("source", ["no-such-case", "../cases/dam-break-2d", "/nonexistent/x.toml", "dam-break-2d.toml"])
+def test_missing_cases(source):
+    with pytest.raises(CaseError) as err:
+        load_case(source)
+    assert err.value.key == "CASE"
+    assert err.value.reason == f"no case file or built-in case named '{source}' (see `sphfsi cases`)"
+
+
+def test_invalid_toml_names_the_file(tmp_path):
+    path = tmp_path / "broken.toml"
+    path.write_text("[time\nend = 1\n")
+    with pytest.raises(CaseError) as err:
+        load_case(path)
+    assert err.value.key == "CASE"
+    assert err.value.reason.startswith(f"{path}: invalid TOML: ")
+    assert "\n" not in err.value.reason
+
+
+def test_overrides():
+    case = load_case(
+        "dam-break-2d",
+        ["time.end=0.2", 'discretisation.dx="2 mm"', "fluid.blocks.0.velocity=[1, 0]", "case.description=quick look",
+         "walls.0.slip=free-slip", "fluid.alpha = 0.1", "output.frames=0"],
+    )
+    assert case.time.end == 0.2
+    assert case.discretisation.dx == pytest.approx(2e-3)
+    assert case.fluid.blocks[0].velocity == (1.0, 0.0)
+    assert case.case.description == "quick look"
+    assert case.walls[0].slip == "free-slip"
+    assert case.fluid.alpha == 0.1
+    assert case.output.frames == 0
+
+
+def test_override_values_fall_back_to_plain_strings():
+    assert load_case("dam-break-2d", ["discretisation.dx=2mm"]).discretisation.dx == pytest.approx(2e-3)
+    assert parse_override("a.b=2mm") == (["a", "b"], "2mm")
+    assert parse_override("a=[1, 2]") == (["a"], [1, 2])
+    assert parse_override('a="x = 1"') == (["a"], "x = 1")
+    assert parse_override("a=true") == (["a"], True)
+
+
+def test_overrides_can_add_sections():
+    case = load_case("hydrostatic-2d", ["domain.min=[-1, -1]", "domain.max=[2, 2]"])
+    assert case.domain.min == (-1.0, -1.0)
+
+
+@pytest.mark.parametrize(
+    "item, reason",
+    [
+        ("time.end", "expected KEY=VALUE"),
+        ("=3", "expected KEY=VALUE"),
+        ("time..end=3", "expected KEY=VALUE"),
+        ("fluid.blocks.3.velocity=[1, 0]", "fluid.blocks has 1 entries; no index '3'"),
+        ("fluid.blocks.first.velocity=[1, 0]", "no index 'first'"),
+        ("time.end.unit=s", "time.end is a value, not a table"),
+    ],
+)
+def test_malformed_overrides(item, reason):
+    with pytest.raises(CaseError) as err:
+        load_case("dam-break-2d", [item])
+    assert err.value.key == "--set"
+    assert reason in err.value.reason
+
+
+@pytest.mark.parametrize(
+    "item, message",
+    [
+        ("time.end=-1", "time.end: must be > 0, got -1"),
+        ("time.ned=1", "time.ned: unknown key"),
+        ("output.frames=many", "output.frames: expected an integer, got 'many'"),
+        ("fluid.blocks.0.max=[0.146]", "fluid.blocks[0].max: expected 2 components (dimension 2), got 1"),
+    ],
+)
+def test_overrides_are_validated(item, message):
+    with pytest.raises(CaseError) as err:
+        load_case("dam-break-2d", [item])
+    assert str(err.value) == message
+
+
+@pytest.mark.parametrize("name", BUILTIN)
+def test_resolved_toml_round_trip(name, tmp_path):
+    case = load_case(name)
+    text = resolved_case_toml(case)
+    raw = tomllib.loads(text)
+    # Everything is resolved: SI numbers only, the dependent defaults written out.
+    assert isinstance(raw["discretisation"]["dx"], float)
+    assert isinstance(raw["time"]["end"], float)
+    assert "gravity" in raw["physics"] and "history_every" in raw["output"]
+    assert all("layers" in wall for wall in raw["walls"])
+    path = tmp_path / "resolved.toml"
+    path.write_text(text)
+    assert load_case(path) == case
+
+
+def test_resolved_toml_omits_unset_values():
+    raw = tomllib.loads(resolved_case_toml(load_case("hydrostatic-2d")))
+    assert "max_steps" not in raw["time"]
+    assert "pressure_min" not in raw["fluid"]
+    assert "domain" not in raw
+    assert "radius" not in raw["fluid"]["blocks"][0]
+
+
+finite = st.floats(min_value=1e-3, max_value=1e3, allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(dx_mm=finite, end_ms=finite, rho_g_cm3=finite, c_km_h=finite)
+def test_quantities_in_units_round_trip(dx_mm, end_ms, rho_g_cm3, c_km_h, tmp_path_factory):
+    case = load_case(
+        "hydrostatic-2d",
+        [f'discretisation.dx="{dx_mm!r} mm"', f'time.end="{end_ms!r} ms"', f'fluid.density="{rho_g_cm3!r} g/cm^3"',
+         f'fluid.sound_speed="{c_km_h!r} km/h"'],
+    )
+    assert case.discretisation.dx == pytest.approx(dx_mm * 1e-3, rel=1e-12)
+    assert case.time.end == pytest.approx(end_ms * 1e-3, rel=1e-12)
+    assert case.fluid.density == pytest.approx(rho_g_cm3 * 1e3, rel=1e-12)
+    assert case.fluid.sound_speed == pytest.approx(c_km_h / 3.6, rel=1e-12)
+    path = tmp_path_factory.mktemp("resolved") / "case.toml"
+    path.write_text(resolved_case_toml(case))
+    assert load_case(path) == case
