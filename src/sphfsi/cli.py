@@ -56,7 +56,7 @@ def _is_empty(folder: Path) -> bool:
     return not folder.exists() or (folder.is_dir() and not any(folder.iterdir()))
 
 
-def _run(args) -> None:
+def _run(args) -> int:
     from sphfsi.case.loader import load_case
     from sphfsi.run import run_case
 
@@ -84,6 +84,10 @@ def _run(args) -> None:
             f"in {summary['wall_time_s']:.1f} s ({summary['particle_steps_per_s']:.3g} particle-steps/s), "
             f"results in {out}"
         )
+    if summary["completed"]:
+        return 0
+    # Interrupted by a signal: checkpoint and outputs are written; report it as shells expect.
+    return 128 + int(summary["interrupted_by_signal"] or 0)
 
 
 def _cases() -> None:
@@ -125,7 +129,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exit_.code or 0)
     try:
         if args.command == "run":
-            _run(args)
+            return _run(args)
         elif args.command == "cases":
             _cases()
         elif args.command == "check":

@@ -232,7 +232,8 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
     if restart:
         counters = _load_checkpoint(out_dir / CHECKPOINT, model)
         history = HistoryWriter.resume(out_dir / "history.csv", model.state.time)
-        pvd = PvdCollection.load(out_dir, up_to_time=model.state.time)
+        has_frames = (out_dir / "result.pvd").exists()
+        pvd = PvdCollection.load(out_dir, up_to_time=model.state.time) if has_frames else PvdCollection(out_dir)
         next_frame = len(pvd.entries)
         next_history = counters["next_history"]
         next_checkpoint = counters["next_checkpoint"]
