@@ -47,7 +47,8 @@ def test_missing_history(tmp_path):
 
 def test_probe_grouping():
     columns = ["time", "step", "dt", "energy_total", "v_x", "v_y", "v_z", "v", "p", "max_x", "h_y"]
-    assert probe_groups(columns) == {"v": ["v_x", "v_y", "v_z", "v"], "p": ["p"], "max": ["max_x"], "h": ["h_y"]}
+    # a lone component (max_x, h_y) is a scalar probe of its own, e.g. a front position along x
+    assert probe_groups(columns) == {"v": ["v_x", "v_y", "v_z", "v"], "p": ["p"], "max_x": ["max_x"], "h_y": ["h_y"]}
 
 
 def test_axis_labels():

@@ -55,17 +55,23 @@ def axis_label(name: str) -> str:
 
 
 def probe_groups(columns: list[str]) -> dict[str, list[str]]:
-    """Probe columns grouped by figure: ``NAME_x``, ``NAME_y``, ``NAME_z`` (and ``NAME``) under ``NAME``.
+    """Probe columns grouped by figure: ``NAME_x``, ``NAME_y``, ``NAME_z`` (and ``NAME``) under ``NAME``
+    when at least two components are present (a lone ``front_x`` is a scalar probe of its own).
 
     Energy columns and ``time``, ``step``, ``dt`` are not probes. Groups and their columns keep the
     order of the history file.
     """
-    groups: dict[str, list[str]] = {}
-    for name in columns:
-        if name in NOT_PROBES or name.startswith(ENERGY_PREFIX):
-            continue
+    probes = [c for c in columns if c not in NOT_PROBES and not c.startswith(ENERGY_PREFIX)]
+    stems: dict[str, int] = {}
+    for name in probes:
         match = _COMPONENT.match(name)
-        groups.setdefault(match["stem"] if match else name, []).append(name)
+        if match:
+            stems[match["stem"]] = stems.get(match["stem"], 0) + 1
+    groups: dict[str, list[str]] = {}
+    for name in probes:
+        match = _COMPONENT.match(name)
+        vector = match is not None and stems[match["stem"]] >= 2
+        groups.setdefault(match["stem"] if vector else name, []).append(name)
     return groups
 
 
