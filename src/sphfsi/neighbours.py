@@ -1,7 +1,9 @@
 """O(N) neighbour search with a cell list (method.md section 3).
 
-The domain box ``[lo, hi]`` is cut into cells at least as large as the search radius, so every pair
-closer than the radius lies in the same or in adjacent cells (3^d cells to visit). Particles outside
+The domain box ``[lo, hi]`` is cut into cells at least ``radius / reach`` wide, so every pair closer
+than the radius lies within ``reach`` cells of each other along every axis ((2 reach + 1)^d cells to
+visit). Half-radius cells (reach 2) test about half as many candidates as radius-wide ones in 3D, where
+the candidates far outnumber the neighbours. Particles outside
 the box are clamped into the border cells: the search stays exact (clamping is monotone and keeps
 neighbouring cell indices at most one apart), it only gets slower for the few particles out there.
 
@@ -30,28 +32,33 @@ class CellGrid:
     lo: np.ndarray
     inverse_cell_size: np.ndarray
     cells_per_axis: np.ndarray
-    offsets: np.ndarray  # (3^d, d) int64: the cell and its neighbours
+    offsets: np.ndarray  # ((2 reach + 1)^(d-1), d-1) int64: rows of cells to visit (all axes but the last)
+    reach: int
 
     @property
     def n_cells(self) -> int:
         return int(np.prod(self.cells_per_axis))
 
 
-def make_cell_grid(lo, hi, radius: float, n_particles: int) -> CellGrid:
-    """A grid whose cells are at least ``radius`` wide, with at most ``max(8 N, 4096)`` cells."""
+def make_cell_grid(lo, hi, radius: float, n_particles: int, reach: int | None = None) -> CellGrid:
+    """A grid whose cells are at least ``radius / reach`` wide, with at most ``max(8 N, 4096)`` cells
+    (reach 1 in 1D and 2D, 2 in 3D by default)."""
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
+    dim = lo.shape[0]
+    if reach is None:
+        reach = 2 if dim == 3 else 1
     extent = np.maximum(hi - lo, radius)
-    size = radius
+    size = radius / reach
     max_cells = max(8 * n_particles, 4096)
     while True:
         cells = np.maximum(np.floor(extent / size).astype(np.int64), 1)
         if np.prod(cells) <= max_cells:
             break
         size *= 1.25
-    dim = lo.shape[0]
-    offsets = np.array(list(itertools.product((-1, 0, 1), repeat=dim)), dtype=np.int64)
-    return CellGrid(lo=lo, inverse_cell_size=cells / extent, cells_per_axis=cells, offsets=offsets)
+    rows = list(itertools.product(range(-reach, reach + 1), repeat=dim - 1))
+    offsets = np.array(rows, dtype=np.int64).reshape(len(rows), dim - 1)
+    return CellGrid(lo=lo, inverse_cell_size=cells / extent, cells_per_axis=cells, offsets=offsets, reach=reach)
 
 
 @njit(inline="always", cache=True)
@@ -94,22 +101,25 @@ def _bin_particles(keys, n_cells):
 
 
 @njit(parallel=True, cache=True)
-def _gather_neighbours(x, radius, lo, inverse_cell_size, cells_per_axis, offsets, start, members, neighbours, counts):
-    """Cells that differ only in the last (fastest) axis have consecutive keys, so the 3 cells of one
-    row are one contiguous run of ``members``: 3^(d-1) runs to visit instead of 3^d cells."""
+def _gather_neighbours(
+    x, radius, lo, inverse_cell_size, cells_per_axis, offsets, reach, active, start_all, members_all, start_active,
+    members_active, neighbours, counts,
+):
+    """Cells that differ only in the last (fastest) axis have consecutive keys, so the 2 reach + 1 cells
+    of one row are one contiguous run of ``members``: (2 reach + 1)^(d-1) runs to visit."""
     n, dim = x.shape
     capacity = neighbours.shape[1]
     r2max = radius * radius
     last = dim - 1
     n_last = cells_per_axis[last]
     for i in prange(n):
+        start, members = (start_all, members_all) if active[i] else (start_active, members_active)
         count = 0
+        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
         c_last = _cell_coordinate(x[i, last], lo[last], inverse_cell_size[last], n_last)
-        first_last = max(c_last - 1, 0)
-        end_last = min(c_last + 1, n_last - 1)
+        first_last = max(c_last - reach, 0)
+        end_last = min(c_last + reach, n_last - 1)
         for o in range(offsets.shape[0]):
-            if offsets[o, last] != 0:
-                continue
             key = 0
             inside = True
             for k in range(last):
@@ -123,17 +133,19 @@ def _gather_neighbours(x, radius, lo, inverse_cell_size, cells_per_axis, offsets
             row = key * n_last
             for s in range(start[row + first_last], start[row + end_last + 1]):
                 j = members[s]
-                if j == i:
-                    continue
-                r2 = 0.0
-                for k in range(dim):
-                    dx = x[i, k] - x[j, k]
-                    r2 += dx * dx
-                if r2 < r2max:
+                d0 = xi0 - _component(x, j, 0)
+                d1 = xi1 - _component(x, j, 1)
+                d2 = xi2 - _component(x, j, 2)
+                if d0 * d0 + d1 * d1 + d2 * d2 < r2max and j != i:
                     if count < capacity:
                         neighbours[i, count] = j
                     count += 1
         counts[i] = count
+
+
+@njit(inline="always", cache=True)
+def _component(a, i, k):
+    return a[i, k] if k < a.shape[1] else 0.0
 
 
 def default_capacity(dim: int, radius: float, spacing: float) -> int:
@@ -152,15 +164,39 @@ class NeighbourList:
         return self.neighbours.shape[1]
 
 
-def build_neighbour_list(x: np.ndarray, radius: float, grid: CellGrid, capacity: int) -> NeighbourList:
-    """All pairs closer than ``radius``; grows the capacity (and rebuilds) when a row overflows."""
+def build_neighbour_list(
+    x: np.ndarray,
+    radius: float,
+    grid: CellGrid,
+    capacity: int,
+    active: np.ndarray | None = None,
+    reuse: NeighbourList | None = None,
+) -> NeighbourList:
+    """All pairs closer than ``radius``; grows the capacity (and rebuilds) when a row overflows.
+
+    ``active`` (N,) bool: rows of active particles (the fluid) list every neighbour, rows of the others
+    (walls) list active neighbours only, since passive-passive pairs never interact. Far from the fluid a
+    wall particle then has no candidate to test at all. ``reuse`` lends its arrays when they fit.
+    """
+    n = x.shape[0]
     keys = cell_keys(x, grid.lo, grid.inverse_cell_size, grid.cells_per_axis)
     start, members = _bin_particles(keys, grid.n_cells)
+    if active is None:
+        active = np.ones(n, dtype=np.bool_)
+        start_active, members_active = start, members
+    else:
+        subset = np.flatnonzero(active)
+        start_active, local = _bin_particles(keys[subset], grid.n_cells)
+        members_active = subset[local]
     while True:
-        neighbours = np.empty((x.shape[0], capacity), dtype=np.int32)
-        counts = np.empty(x.shape[0], dtype=np.int32)
+        if reuse is not None and reuse.neighbours.shape == (n, capacity):
+            neighbours, counts = reuse.neighbours, reuse.counts
+        else:
+            neighbours = np.empty((n, capacity), dtype=np.int32)
+            counts = np.empty(n, dtype=np.int32)
         _gather_neighbours(
-            x, radius, grid.lo, grid.inverse_cell_size, grid.cells_per_axis, grid.offsets, start, members, neighbours, counts
+            x, radius, grid.lo, grid.inverse_cell_size, grid.cells_per_axis, grid.offsets, grid.reach, active,
+            start, members, start_active, members_active, neighbours, counts,
         )
         largest = int(counts.max()) if counts.size else 0
         if largest <= capacity:
@@ -174,11 +210,14 @@ def cell_order(x: np.ndarray, grid: CellGrid) -> np.ndarray:
     return np.argsort(keys, kind="stable")
 
 
-def brute_force_pairs(x: np.ndarray, radius: float) -> set[tuple[int, int]]:
-    """Reference: every ordered pair (i, j), i != j, closer than ``radius``, by direct O(N^2) distances."""
+def brute_force_pairs(x: np.ndarray, radius: float, active: np.ndarray | None = None) -> set[tuple[int, int]]:
+    """Reference: every ordered pair (i, j), i != j, closer than ``radius``, by direct O(N^2) distances;
+    with ``active``, pairs whose both particles are passive are left out."""
     d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(axis=-1)
     i, j = np.nonzero(d2 < radius * radius)
     keep = i != j
+    if active is not None:
+        keep &= active[i] | active[j]
     return set(zip(i[keep].tolist(), j[keep].tolist()))
 
 

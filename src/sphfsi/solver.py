@@ -123,7 +123,9 @@ def compute_forces(state: State, params: FluidParameters, ws: Workspace, end_tim
         state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
         ws.fluid_mask = state.particles.kind == FLUID
     ps = state.particles
-    ws.neighbours = build_neighbour_list(ps.x, params.support_radius, ws.grid, ws.capacity)
+    ws.neighbours = build_neighbour_list(
+        ps.x, params.support_radius, ws.grid, ws.capacity, active=ws.fluid_mask, reuse=ws.neighbours
+    )
     ws.capacity = ws.neighbours.capacity
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
     if params.shepard_every and state.step > 0 and state.step % params.shepard_every == 0:
