@@ -9,9 +9,14 @@ neighbouring cell indices at most one apart), it only gets slower for the few pa
 
 The neighbour list has a fixed capacity per particle, as in JAX-MD: a build reports the largest count it
 met, and the caller grows the list and rebuilds when that count exceeds the capacity, instead of
-silently losing pairs. Each row lists the neighbours of one particle (never itself) in a fixed order (cells
-in offset order, ascending particle index inside a cell), so every sum over it is reproducible bit for
-bit whatever the number of threads.
+silently losing pairs. Each row lists the neighbours of one particle (never itself) in ascending index
+order, so every sum over it is reproducible bit for bit whatever the number of threads.
+
+A list built with a skin (Verlet list: radius = support + skin) stays valid until some particle has
+moved by half the skin since the build (:func:`needs_rebuild`); the pair loops skip the pairs beyond the
+support. Because rows are sorted, a list built at another step holds the in-range pairs in the same
+order, so when the list is rebuilt does not change a single bit of the results (a restart rebuilds at
+once).
 
 Shapes: ``x`` (N, d); ``neighbours`` (N, capacity) int32; ``counts`` (N,) int32.
 """
@@ -141,6 +146,20 @@ def _gather_neighbours(
                         neighbours[i, count] = j
                     count += 1
         counts[i] = count
+        if count <= capacity:
+            _insertion_sort(neighbours[i, :count])
+
+
+@njit(inline="always", cache=True)
+def _insertion_sort(row):
+    """Ascending order; rows come out of the cell traversal almost sorted, so this is nearly linear."""
+    for a in range(1, row.shape[0]):
+        value = row[a]
+        b = a - 1
+        while b >= 0 and row[b] > value:
+            row[b + 1] = row[b]
+            b -= 1
+        row[b + 1] = value
 
 
 @njit(inline="always", cache=True)
@@ -158,6 +177,8 @@ def default_capacity(dim: int, radius: float, spacing: float) -> int:
 class NeighbourList:
     neighbours: np.ndarray
     counts: np.ndarray
+    reference: np.ndarray | None = None  # positions at the build, (N, d)
+    skin: float = 0.0
 
     @property
     def capacity(self) -> int:
@@ -202,6 +223,26 @@ def build_neighbour_list(
         if largest <= capacity:
             return NeighbourList(neighbours, counts)
         capacity = int(1.5 * largest) + 1
+
+
+def needs_rebuild(nlist: NeighbourList | None, x: np.ndarray) -> bool:
+    """True when some particle has moved by more than half the skin since the list was built (then a
+    pair that was beyond support + skin may have come within the support)."""
+    if nlist is None or nlist.reference is None or nlist.reference.shape != x.shape:
+        return True
+    return 2.0 * _max_displacement(x, nlist.reference) >= nlist.skin
+
+
+@njit(cache=True)
+def _max_displacement(x, reference):
+    largest = 0.0
+    for i in range(x.shape[0]):
+        d2 = 0.0
+        for k in range(x.shape[1]):
+            d = x[i, k] - reference[i, k]
+            d2 += d * d
+        largest = max(largest, d2)
+    return np.sqrt(largest)
 
 
 def cell_order(x: np.ndarray, grid: CellGrid) -> np.ndarray:

@@ -28,10 +28,19 @@ from numba import njit
 from .fluid.rates import continuity_rate, momentum_rate, pressure_terms, shepard_density, update_pressure
 from .fluid.timestep import stable_time_step
 from .fluid.walls import extrapolate_wall_state, wall_particle_forces
-from .neighbours import CellGrid, NeighbourList, build_neighbour_list, cell_order, default_capacity, make_cell_grid
+from .neighbours import (
+    CellGrid,
+    NeighbourList,
+    build_neighbour_list,
+    cell_order,
+    default_capacity,
+    make_cell_grid,
+    needs_rebuild,
+)
 from .particles import FLUID, WALL, ParticleSet
 
 GROWTH_LIMIT = 1.1
+SKIN_IN_H = 0.2  # Verlet skin of the neighbour list, in smoothing lengths
 
 
 @dataclass(frozen=True)
@@ -99,9 +108,10 @@ def make_workspace(state: State, params: FluidParameters) -> Workspace:
     lo = params.domain_lo if params.domain_lo is not None else ps.x.min(axis=0) - 2 * params.support_radius
     hi = params.domain_hi if params.domain_hi is not None else ps.x.max(axis=0) + 2 * params.support_radius
     walls = ps.kind == WALL
+    radius = params.support_radius + SKIN_IN_H * params.h
     return Workspace(
-        grid=make_cell_grid(lo, hi, params.support_radius, n),
-        capacity=default_capacity(dim, params.support_radius, params.spacing),
+        grid=make_cell_grid(lo, hi, radius, n),
+        capacity=default_capacity(dim, radius, params.spacing),
         accel=np.zeros((n, dim)),
         accel_viscous=np.zeros((n, dim)),
         signal=np.zeros(n),
@@ -122,11 +132,17 @@ def compute_forces(state: State, params: FluidParameters, ws: Workspace, end_tim
     if params.reorder_every and state.step % params.reorder_every == 0:
         state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
         ws.fluid_mask = state.particles.kind == FLUID
+        if ws.neighbours is not None:
+            ws.neighbours.reference = None  # the permutation invalidates the list, not its buffers
     ps = state.particles
-    ws.neighbours = build_neighbour_list(
-        ps.x, params.support_radius, ws.grid, ws.capacity, active=ws.fluid_mask, reuse=ws.neighbours
-    )
-    ws.capacity = ws.neighbours.capacity
+    if needs_rebuild(ws.neighbours, ps.x):
+        skin = SKIN_IN_H * params.h
+        ws.neighbours = build_neighbour_list(
+            ps.x, params.support_radius + skin, ws.grid, ws.capacity, active=ws.fluid_mask, reuse=ws.neighbours
+        )
+        ws.neighbours.reference = ps.x.copy()
+        ws.neighbours.skin = skin
+        ws.capacity = ws.neighbours.capacity
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
     if params.shepard_every and state.step > 0 and state.step % params.shepard_every == 0:
         shepard_density(ps.x, ps.rho, ps.m, ps.kind, nb, counts, params.h, ws.scratch)
