@@ -29,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .vectors import component
+
 
 @dataclass(frozen=True)
 class CellGrid:
@@ -120,7 +122,7 @@ def _gather_neighbours(
     for i in prange(n):
         start, members = (start_all, members_all) if active[i] else (start_active, members_active)
         count = 0
-        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
+        xi0, xi1, xi2 = component(x, i, 0), component(x, i, 1), component(x, i, 2)
         c_last = _cell_coordinate(x[i, last], lo[last], inverse_cell_size[last], n_last)
         first_last = max(c_last - reach, 0)
         end_last = min(c_last + reach, n_last - 1)
@@ -138,9 +140,9 @@ def _gather_neighbours(
             row = key * n_last
             for s in range(start[row + first_last], start[row + end_last + 1]):
                 j = members[s]
-                d0 = xi0 - _component(x, j, 0)
-                d1 = xi1 - _component(x, j, 1)
-                d2 = xi2 - _component(x, j, 2)
+                d0 = xi0 - component(x, j, 0)
+                d1 = xi1 - component(x, j, 1)
+                d2 = xi2 - component(x, j, 2)
                 if d0 * d0 + d1 * d1 + d2 * d2 < r2max and j != i:
                     if count < capacity:
                         neighbours[i, count] = j
@@ -162,9 +164,6 @@ def _insertion_sort(row):
         row[b + 1] = value
 
 
-@njit(inline="always", cache=True)
-def _component(a, i, k):
-    return a[i, k] if k < a.shape[1] else 0.0
 
 
 def default_capacity(dim: int, radius: float, spacing: float) -> int:

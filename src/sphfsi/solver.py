@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from .fluid.energy import fluid_energies
 from .fluid.rates import continuity_rate, momentum_rate, pressure_terms, shepard_density, update_pressure
 from .fluid.timestep import stable_time_step
 from .fluid.walls import extrapolate_wall_state, wall_particle_forces
@@ -203,8 +204,6 @@ def advance(state: State, params: FluidParameters, ws: Workspace) -> float:
 
 def energy_now(state: State, params: FluidParameters, ws: Workspace) -> dict[str, float]:
     """The energy budget at t^n (call between :func:`compute_forces` and :func:`advance`)."""
-    from .fluid.energy import fluid_energies
-
     ps = state.particles
     v = synchronised_velocity(state, ws)
     kinetic, internal, potential = fluid_energies(

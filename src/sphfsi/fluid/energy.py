@@ -35,16 +35,3 @@ def fluid_energies(x, v, rho, m, rho0, c0, kind, gravity, background_pressure):
         potential -= m[i] * gx
     return kinetic, internal, potential
 
-
-@njit(cache=True)
-def power_of(force_per_mass, v, m, kind, selected_kind):
-    """sum_i m_i a_i . v_i over the particles of one kind (W)."""
-    total = 0.0
-    for i in range(v.shape[0]):
-        if kind[i] != selected_kind:
-            continue
-        dot = 0.0
-        for k in range(v.shape[1]):
-            dot += force_per_mass[i, k] * v[i, k]
-        total += m[i] * dot
-    return total

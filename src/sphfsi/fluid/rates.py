@@ -23,6 +23,7 @@ from numba import njit, prange
 
 from ..kernels import b3_shape, gradient_factor, normalisation
 from ..particles import FLUID
+from ..vectors import component
 from .eos import pressure
 from .viscosity import monaghan_mu, monaghan_pi
 
@@ -35,10 +36,6 @@ def update_pressure(rho, rho0, c0, kind, background_pressure, pressure_min, p):
             p[i] = max(pressure(rho[i], rho0[i], c0[i], background_pressure), pressure_min)
 
 
-@njit(inline="always", cache=True)
-def _component(a, i, k):
-    """a[i, k], or 0 beyond the array's dimension: lets one kernel keep 3 scalar accumulators in 1D-3D."""
-    return a[i, k] if k < a.shape[1] else 0.0
 
 
 @njit(parallel=True, cache=True)
@@ -67,29 +64,29 @@ def momentum_rate(
                 accel_viscous[i, k] = 0.0
             signal[i] = 0.0
             continue
-        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
-        vi0, vi1, vi2 = _component(v, i, 0), _component(v, i, 1), _component(v, i, 2)
+        xi0, xi1, xi2 = component(x, i, 0), component(x, i, 1), component(x, i, 2)
+        vi0, vi1, vi2 = component(v, i, 0), component(v, i, 1), component(v, i, 2)
         a0 = a1 = a2 = 0.0
         av0 = av1 = av2 = 0.0
         mu_max = 0.0
         pi_term = pressure_term[i]
         for s in range(counts[i]):
             j = neighbours[i, s]
-            d0 = xi0 - _component(x, j, 0)
-            d1 = xi1 - _component(x, j, 1)
-            d2 = xi2 - _component(x, j, 2)
+            d0 = xi0 - component(x, j, 0)
+            d1 = xi1 - component(x, j, 1)
+            d2 = xi2 - component(x, j, 2)
             r2 = d0 * d0 + d1 * d1 + d2 * d2
             if r2 >= support2 or r2 == 0.0:
                 continue
             factor = gradient_factor(math.sqrt(r2), h, sigma)
             coeff = pi_term + pressure_term[j]
             if kind[j] == FLUID:
-                vdotx = (vi0 - _component(v, j, 0)) * d0 + (vi1 - _component(v, j, 1)) * d1 + (vi2 - _component(v, j, 2)) * d2
+                vdotx = (vi0 - component(v, j, 0)) * d0 + (vi1 - component(v, j, 1)) * d1 + (vi2 - component(v, j, 2)) * d2
             elif no_slip[j] == 1:
                 vdotx = (
-                    (vi0 - _component(v_ghost, j, 0)) * d0
-                    + (vi1 - _component(v_ghost, j, 1)) * d1
-                    + (vi2 - _component(v_ghost, j, 2)) * d2
+                    (vi0 - component(v_ghost, j, 0)) * d0
+                    + (vi1 - component(v_ghost, j, 1)) * d1
+                    + (vi2 - component(v_ghost, j, 2)) * d2
                 )
             else:
                 vdotx = 0.0
@@ -125,19 +122,19 @@ def continuity_rate(x, v, v_wall, rho, volume, kind, neighbours, counts, h, drho
         if kind[i] != FLUID:
             drho[i] = 0.0
             continue
-        xi0, xi1, xi2 = _component(x, i, 0), _component(x, i, 1), _component(x, i, 2)
-        vi0, vi1, vi2 = _component(v, i, 0), _component(v, i, 1), _component(v, i, 2)
+        xi0, xi1, xi2 = component(x, i, 0), component(x, i, 1), component(x, i, 2)
+        vi0, vi1, vi2 = component(v, i, 0), component(v, i, 1), component(v, i, 2)
         total = 0.0
         for s in range(counts[i]):
             j = neighbours[i, s]
-            d0 = xi0 - _component(x, j, 0)
-            d1 = xi1 - _component(x, j, 1)
-            d2 = xi2 - _component(x, j, 2)
+            d0 = xi0 - component(x, j, 0)
+            d1 = xi1 - component(x, j, 1)
+            d2 = xi2 - component(x, j, 2)
             r2 = d0 * d0 + d1 * d1 + d2 * d2
             if r2 >= support2 or r2 == 0.0:
                 continue
             vj = v if kind[j] == FLUID else v_wall
-            vdotx = (vi0 - _component(vj, j, 0)) * d0 + (vi1 - _component(vj, j, 1)) * d1 + (vi2 - _component(vj, j, 2)) * d2
+            vdotx = (vi0 - component(vj, j, 0)) * d0 + (vi1 - component(vj, j, 1)) * d1 + (vi2 - component(vj, j, 2)) * d2
             total += volume[j] * vdotx * gradient_factor(math.sqrt(r2), h, sigma)
         drho[i] = rho[i] * total
 

@@ -28,7 +28,7 @@ from numba import njit, prange
 from ..kernels import b3_shape, gradient_factor, normalisation
 from ..particles import FLUID, WALL
 from .eos import density
-from .rates import _component
+from ..vectors import component
 from .viscosity import monaghan_mu, monaghan_pi
 
 
@@ -52,9 +52,9 @@ def extrapolate_wall_state(
             f = neighbours[w, s]
             if kind[f] != FLUID:
                 continue
-            d0 = _component(x, w, 0) - _component(x, f, 0)
-            d1 = _component(x, w, 1) - _component(x, f, 1)
-            d2 = _component(x, w, 2) - _component(x, f, 2)
+            d0 = component(x, w, 0) - component(x, f, 0)
+            d1 = component(x, w, 1) - component(x, f, 1)
+            d2 = component(x, w, 2) - component(x, f, 2)
             q = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / h
             if q >= 2.0:
                 continue
@@ -65,9 +65,9 @@ def extrapolate_wall_state(
             rx0 += rw * d0
             rx1 += rw * d1
             rx2 += rw * d2
-            sv0 += _component(v, f, 0) * wwf
-            sv1 += _component(v, f, 1) * wwf
-            sv2 += _component(v, f, 2) * wwf
+            sv0 += component(v, f, 0) * wwf
+            sv1 += component(v, f, 1) * wwf
+            sv2 += component(v, f, 2) * wwf
             vw = m[f] / rho[f] * wwf
             nf0 -= vw * d0
             nf1 -= vw * d1
