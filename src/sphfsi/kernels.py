@@ -27,24 +27,19 @@ SUPPORT_RADIUS_IN_H = 2.0
 
 @njit(inline="always", cache=True)
 def b3_shape(q):
-    """f(q), the dimensionless B3 spline."""
-    if q < 1.0:
-        return 1.0 - 1.5 * q * q + 0.75 * q * q * q
-    if q < 2.0:
-        t = 2.0 - q
-        return 0.25 * t * t * t
-    return 0.0
+    """f(q), the dimensionless B3 spline, written as 1/4 <2 - q>^3 - <1 - q>^3 (the same polynomial
+    on each interval, with <y> = max(y, 0)): no branch for the pair loops to mispredict."""
+    a = max(2.0 - q, 0.0)
+    b = max(1.0 - q, 0.0)
+    return 0.25 * a * a * a - b * b * b
 
 
 @njit(inline="always", cache=True)
 def b3_shape_derivative(q):
-    """f'(q); continuous, zero at q = 0, minimum -1 at q = 2/3."""
-    if q < 1.0:
-        return -3.0 * q + 2.25 * q * q
-    if q < 2.0:
-        t = 2.0 - q
-        return -0.75 * t * t
-    return 0.0
+    """f'(q) = -3/4 <2 - q>^2 + 3 <1 - q>^2; continuous, zero at q = 0, minimum -1 at q = 2/3."""
+    a = max(2.0 - q, 0.0)
+    b = max(1.0 - q, 0.0)
+    return -0.75 * a * a + 3.0 * b * b
 
 
 @njit(inline="always", cache=True)
