@@ -276,7 +276,7 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
                 finished = st.time >= model.end_time * (1.0 - 1e-12) or (
                     model.max_steps is not None and st.step >= model.max_steps
                 )
-                sample = st.time >= next_history or finished
+                sample = st.time >= next_history or finished or interrupt.signum != 0
                 if sample or energy_start is None:
                     energy = solver.energy_now(st, params, ws)
                     if energy_start is None:
