@@ -1,0 +1,162 @@
+"""Internal forces of the SPH shell: stress-point resultants and their nodal gather (method.md 5.5-5.10).
+
+Total Lagrangian Mindlin-Reissner kinematics (paper eqs. 9-11). At a stress point ``s`` the MLS shape
+functions ``phi_I`` and their derivatives ``phi_I,a`` (a = 1, 2, with respect to the stress point's
+reference parametric coordinates) give the mid-surface tangents, the director and its derivatives::
+
+    g_a = sum_I phi_I,a x_I,   d_s = sum_I phi_I d_I,   d_,a = sum_I phi_I,a d_I
+
+and at a thickness point ``zeta`` the deformation gradient ``F = [g_1 + zeta d_,1 | g_2 + zeta d_,2 | d_s]
+J0^-1``, with ``J0`` the same matrix built from the reference configuration (X, N), so that the
+undeformed shell, flat or curved, is strain free. The Green-Lagrange strain ``E = (F^T F - I) / 2`` is
+expressed in the reference frame ``T_s`` (columns T1, T2 tangent, T3 normal), the constitutive law
+gives ``S``, and the first Piola-Kirchhoff stress is ``P = F S``. With ``q_a`` the columns of
+``P J0^-T`` and ``W_g`` the thickness weights (m), the resultants (per stress point, already multiplied
+by the stress point's area weights, so in N and N m)::
+
+    N_a = sum_g W_g q_a,   M_a = sum_g W_g zeta_g q_a,   T = sum_g W_g q_3
+
+and the internal generalised forces conjugate to the nodal positions and directors (the virtual work
+of P : dF with the same derivative operator as the strains, so the discrete system conserves energy)::
+
+    f_I = sum_s sum_a N_a(s) phi_I,a(s),    h_I = sum_s [ sum_a M_a(s) phi_I,a(s) + T(s) phi_I(s) ]
+
+The nodal moment is ``d_I x h_I`` (only the part of h normal to the director does work).
+In-plane (membrane and bending) stresses are weighted by the stress point's ``weight`` and transverse
+shear by its ``shear_weight`` (the 2x2 + centre layout with shear blend of method.md 5.4).
+
+Shapes: ``Nn`` nodes, ``Ns`` stress points, ``Ng`` thickness points, ``nnz`` support entries (CSR).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..materials.elastic import svk_plane_stress
+
+
+@njit(cache=True)
+def _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds):
+    """g (2, 3) = sum phi_I,a x_I, dd (2, 3) = sum phi_I,a d_I and ds (3,) = sum phi_I d_I at SP s."""
+    for c in range(3):
+        g[0, c] = g[1, c] = dd[0, c] = dd[1, c] = ds[c] = 0.0
+    for e in range(indptr[s], indptr[s + 1]):
+        i = nodes[e]
+        for c in range(3):
+            g[0, c] += dphi[e, 0] * x[i, c]
+            g[1, c] += dphi[e, 1] * x[i, c]
+            dd[0, c] += dphi[e, 0] * d[i, c]
+            dd[1, c] += dphi[e, 1] * d[i, c]
+            ds[c] += phi[e] * d[i, c]
+
+
+@njit(cache=True)
+def _fibre_matrix(g, dd, ds, zeta, out):
+    """G(zeta) = [g_1 + zeta d_,1 | g_2 + zeta d_,2 | d_s] (columns)."""
+    for c in range(3):
+        out[c, 0] = g[0, c] + zeta * dd[0, c]
+        out[c, 1] = g[1, c] + zeta * dd[1, c]
+        out[c, 2] = ds[c]
+
+
+@njit(parallel=True, cache=True)
+def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse):
+    """J0(zeta_g)^-1 (Ns, Ng, 3, 3) from the reference positions X and normals N."""
+    n_sp = indptr.shape[0] - 1
+    for s in prange(n_sp):
+        g = np.empty((2, 3))
+        dd = np.empty((2, 3))
+        ds = np.empty(3)
+        G = np.empty((3, 3))
+        _tangents(s, indptr, nodes, phi, dphi, X, N, g, dd, ds)
+        for k in range(zeta.shape[0]):
+            _fibre_matrix(g, dd, ds, zeta[k], G)
+            J0_inverse[s, k] = np.linalg.inv(G)
+
+
+@njit(parallel=True, cache=True)
+def stress_point_resultants(
+    indptr, nodes, phi, dphi, x, d, frame, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
+    young, poisson, kappa, N_out, M_out, T_out, energy_out,
+):
+    """Resultants ``N_out`` (Ns, 2, 3), ``M_out`` (Ns, 2, 3), ``T_out`` (Ns, 3) and the strain energy
+    ``energy_out`` (Ns,) (J) of every active stress point; zero for inactive ones."""
+    n_sp = indptr.shape[0] - 1
+    for s in prange(n_sp):
+        for a in range(2):
+            for c in range(3):
+                N_out[s, a, c] = 0.0
+                M_out[s, a, c] = 0.0
+        for c in range(3):
+            T_out[s, c] = 0.0
+        energy_out[s] = 0.0
+        if not active[s]:
+            continue
+        g = np.empty((2, 3))
+        dd = np.empty((2, 3))
+        ds = np.empty(3)
+        G = np.empty((3, 3))
+        S_in = np.empty((3, 3))
+        S_sh = np.empty((3, 3))
+        _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
+        T = frame[s]
+        for k in range(zeta.shape[0]):
+            _fibre_matrix(g, dd, ds, zeta[k], G)
+            J0i = J0_inverse[s, k]
+            F = G @ J0i
+            E_local = T.T @ (0.5 * (F.T @ F - np.eye(3))) @ T
+            psi_in, psi_sh = svk_plane_stress(E_local, S_in, S_sh, young, poisson, kappa)
+            S = weight[s] * S_in + shear_weight[s] * S_sh  # area-weighted, N/m^2 * m^2
+            q = F @ (T @ S @ T.T) @ J0i.T  # columns q_1, q_2, q_3 of P J0^-T, times area
+            w = thickness_weight[s, k]
+            for a in range(2):
+                for c in range(3):
+                    N_out[s, a, c] += w * q[c, a]
+                    M_out[s, a, c] += w * zeta[k] * q[c, a]
+            for c in range(3):
+                T_out[s, c] += w * q[c, 2]
+            energy_out[s] += w * (weight[s] * psi_in + shear_weight[s] * psi_sh)
+
+
+@njit(parallel=True, cache=True)
+def nodal_internal_forces(node_indptr, node_entries, entry_sp, phi, dphi, N, M, T, force_out, h_out):
+    """Gather over each node's support entries: ``force_out`` (Nn, 3) = f_I (N), ``h_out`` (Nn, 3) = h_I
+    (N m, conjugate to the director)."""
+    n_nodes = node_indptr.shape[0] - 1
+    for i in prange(n_nodes):
+        f0 = f1 = f2 = 0.0
+        h0 = h1 = h2 = 0.0
+        for k in range(node_indptr[i], node_indptr[i + 1]):
+            e = node_entries[k]
+            s = entry_sp[e]
+            a1 = dphi[e, 0]
+            a2 = dphi[e, 1]
+            f0 += N[s, 0, 0] * a1 + N[s, 1, 0] * a2
+            f1 += N[s, 0, 1] * a1 + N[s, 1, 1] * a2
+            f2 += N[s, 0, 2] * a1 + N[s, 1, 2] * a2
+            h0 += M[s, 0, 0] * a1 + M[s, 1, 0] * a2 + T[s, 0] * phi[e]
+            h1 += M[s, 0, 1] * a1 + M[s, 1, 1] * a2 + T[s, 1] * phi[e]
+            h2 += M[s, 0, 2] * a1 + M[s, 1, 2] * a2 + T[s, 2] * phi[e]
+        force_out[i, 0] = f0
+        force_out[i, 1] = f1
+        force_out[i, 2] = f2
+        h_out[i, 0] = h0
+        h_out[i, 1] = h1
+        h_out[i, 2] = h2
+
+
+def transpose_supports(indptr: np.ndarray, nodes: np.ndarray, n_nodes: int):
+    """Node -> support entries (CSR), entries in ascending stress-point order, and the stress point of
+    each entry: (node_indptr (Nn+1,), node_entries (nnz,), entry_sp (nnz,))."""
+    entry_sp = np.repeat(np.arange(indptr.shape[0] - 1), np.diff(indptr))
+    node_entries = np.argsort(nodes, kind="stable")
+    node_indptr = np.zeros(n_nodes + 1, dtype=np.int64)
+    np.cumsum(np.bincount(nodes, minlength=n_nodes), out=node_indptr[1:])
+    return node_indptr, node_entries.astype(np.int64), entry_sp.astype(np.int64)
+
+
+def gauss_thickness_points(thickness: float, count: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Through-thickness Gauss points zeta_g (m) and weights (m) on [-t/2, t/2]."""
+    points, weights = np.polynomial.legendre.leggauss(count)
+    return 0.5 * thickness * points, 0.5 * thickness * weights

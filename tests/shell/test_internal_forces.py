@@ -1,0 +1,171 @@
+"""SPH shell internal forces (method.md 5.5-5.10): patch tests, objectivity and variational consistency.
+
+Analytical references: a uniform membrane stretch of a flat plate gives uniform resultants
+N_1 = t (1 + eps) S_11 e_1 with the plane-stress St Venant-Kirchhoff S_11 = E/(1-nu^2) (eps + eps^2/2),
+and zero force on interior nodes; a strip wrapped into a circular arc of curvature k (no stretch, no
+shear) gives uniform bending moments |M_1| = D k, |M_2| = nu D k with D = E t^3 / (12 (1 - nu^2)); a rigid
+motion gives no strain at all.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from sphfsi.mls import ACTIVE, mls_shape_functions
+from sphfsi.shell.internal_forces import (
+    gauss_thickness_points,
+    nodal_internal_forces,
+    reference_jacobians,
+    stress_point_resultants,
+    transpose_supports,
+)
+from sphfsi.shell.supports import stress_point_supports
+
+YOUNG = 210e9
+POISSON = 0.3
+KAPPA = 5.0 / 6.0
+
+
+class Plate:
+    """A flat plate in the x-y plane: nodes on a grid of spacing ``dx``, 2x2 Gauss stress points per cell."""
+
+    def __init__(self, nx=8, ny=6, dx=0.01, thickness=0.002, h_over_dx=1.3):
+        i, j = np.meshgrid(np.arange(nx + 1), np.arange(ny + 1), indexing="ij")
+        self.X = np.c_[i.ravel() * dx, j.ravel() * dx, np.zeros(i.size)]
+        self.N = np.tile([0.0, 0.0, 1.0], (self.X.shape[0], 1))
+        g = dx / (2 * np.sqrt(3))
+        ci, cj = np.meshgrid((np.arange(nx) + 0.5) * dx, (np.arange(ny) + 0.5) * dx, indexing="ij")
+        centres = np.c_[ci.ravel(), cj.ravel()]
+        offsets = np.array([[-g, -g], [g, -g], [-g, g], [g, g]])
+        xy = (centres[:, None, :] + offsets[None]).reshape(-1, 2)
+        self.Xs = np.c_[xy, np.zeros(len(xy))]
+        ns = self.Xs.shape[0]
+        self.frame = np.tile(np.eye(3), (ns, 1, 1))
+        self.weight = np.full(ns, dx * dx / 4)
+        self.thickness = thickness
+        self.dx = dx
+        h = h_over_dx * dx
+        self.indptr, self.nodes, xi = stress_point_supports(
+            self.X, np.zeros(len(self.X), int), self.Xs, self.frame, np.zeros(ns, int), 2 * h
+        )
+        mls = mls_shape_functions(self.indptr, xi, np.full(ns, h), 1)
+        assert np.all(mls.status == ACTIVE)
+        self.phi, self.dphi = mls.phi, mls.dphi
+        self.zeta, w = gauss_thickness_points(thickness)
+        self.thickness_weight = np.tile(w, (ns, 1))
+        self.J0i = np.empty((ns, len(self.zeta), 3, 3))
+        reference_jacobians(self.indptr, self.nodes, self.phi, self.dphi, self.X, self.N, self.zeta, self.J0i)
+        self.transposed = transpose_supports(self.indptr, self.nodes, len(self.X))
+        lo, hi = self.X.min(axis=0)[:2], self.X.max(axis=0)[:2]
+        self.full_support_sp = np.all((xy - lo > 2 * h) & (hi - xy > 2 * h), axis=1)
+        self.interior_nodes = np.all((self.X[:, :2] - lo > 4 * h) & (hi - self.X[:, :2] > 4 * h), axis=1)
+
+    def resultants(self, x, d):
+        ns = self.Xs.shape[0]
+        N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
+        stress_point_resultants(
+            self.indptr, self.nodes, self.phi, self.dphi, x, d, self.frame, self.J0i, self.zeta,
+            self.thickness_weight, self.weight, self.weight, np.ones(ns, dtype=np.bool_), YOUNG, POISSON, KAPPA,
+            N, M, T, energy,
+        )
+        return N, M, T, energy
+
+    def forces(self, x, d):
+        N, M, T, energy = self.resultants(x, d)
+        f, h = np.empty_like(x), np.empty_like(x)
+        nodal_internal_forces(*self.transposed, self.phi, self.dphi, N, M, T, f, h)
+        return f, h, energy.sum()
+
+
+RESULTANT_TOLERANCE = 1e-3
+
+
+@pytest.fixture(scope="module")
+def plate():
+    return Plate(nx=14, ny=12)
+
+
+def test_reference_state_is_strain_free(plate):
+    f, h, energy = plate.forces(plate.X.copy(), plate.N.copy())
+    assert energy == 0.0 or abs(energy) < 1e-20
+    assert np.abs(f).max() < 1e-6 and np.abs(h).max() < 1e-9
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    rotvec=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
+    shift=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3),
+)
+def test_rigid_motion_gives_no_strain(plate, rotvec, shift):
+    R = Rotation.from_rotvec(rotvec).as_matrix()
+    f, h, energy = plate.forces(plate.X @ R.T + shift, plate.N @ R.T)
+    scale = YOUNG * plate.thickness * plate.dx  # a force of unit strain over one spacing
+    assert abs(energy) < 1e-12 * scale * plate.dx
+    assert np.abs(f).max() < 1e-9 * scale
+
+
+def test_quarter_turn_about_an_arbitrary_axis_is_strain_free(plate):
+    axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+    R = Rotation.from_rotvec(0.5 * np.pi * axis).as_matrix()
+    N, M, T, energy = plate.resultants(plate.X @ R.T, plate.N @ R.T)
+    assert np.abs(N).max() < 1e-9 * YOUNG * plate.thickness * plate.dx**2
+    assert np.abs(energy).max() < 1e-20
+
+
+def test_uniform_stretch_gives_uniform_resultants_and_no_interior_force(plate):
+    eps = 1e-3
+    x = plate.X.copy()
+    x[:, 0] *= 1 + eps
+    N, M, T, energy = plate.resultants(x, plate.N.copy())
+    s11 = YOUNG / (1 - POISSON**2) * (eps + 0.5 * eps**2)
+    expected = plate.thickness * (1 + eps) * s11 * plate.weight[0]
+    assert np.allclose(N[:, 0, 0], expected, rtol=1e-10)
+    assert np.abs(N[:, 0, 1:]).max() < 1e-10 * expected
+    assert np.allclose(N[:, 1, 1], plate.thickness * POISSON * s11 * plate.weight[0], rtol=1e-10)
+    f, h, _ = plate.forces(x, plate.N.copy())
+    assert plate.interior_nodes.any()
+    assert np.abs(f[plate.interior_nodes]).max() < 1e-9 * expected / plate.dx
+    # equilibrium of the right half: its nodal forces add up to the tension N_11 across the middle line
+    length, width = plate.X[:, 0].max(), plate.X[:, 1].max()
+    right = plate.X[:, 0] > 0.5 * length + 0.5 * plate.dx
+    assert f[right, 0].sum() == pytest.approx(plate.thickness * (1 + eps) * s11 * width, rel=RESULTANT_TOLERANCE)
+
+
+def test_uniform_curvature_gives_uniform_bending_moments(plate):
+    k = 0.5  # 1/m: radius 2 m, small against the 8 cm strip
+    X1 = plate.X[:, 0]
+    x = np.c_[np.sin(k * X1) / k, plate.X[:, 1], (1 - np.cos(k * X1)) / k]
+    d = np.c_[-np.sin(k * X1), np.zeros_like(X1), np.cos(k * X1)]
+    N, M, T, energy = plate.resultants(x, d)
+    D = YOUNG * plate.thickness**3 / (12 * (1 - POISSON**2))
+    area = plate.weight[0]
+    inner = plate.full_support_sp
+    assert inner.any()
+    m1 = np.linalg.norm(M[inner, 0], axis=1) / area
+    m2 = np.linalg.norm(M[inner, 1], axis=1) / area
+    assert np.allclose(m1, D * k, rtol=1e-3)
+    assert np.allclose(m2, POISSON * D * k, rtol=1e-3)
+    # no transverse shear beyond the O((k dx)^2) error of interpolating the curved director field linearly
+    shear_stiffness = KAPPA * YOUNG / (2 * (1 + POISSON)) * plate.thickness
+    assert np.abs(T[inner]).max() / area < 4 * shear_stiffness * (k * plate.dx) ** 2
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_forces_are_the_gradient_of_the_strain_energy(plate, seed):
+    """f_I = dU/dx_I and h_I = dU/dd_I: the forces use the derivative operator of the strains, so the
+    semi-discrete system conserves energy (method.md 5.10)."""
+    rng = np.random.default_rng(seed)
+    x = plate.X + 1e-4 * rng.standard_normal(plate.X.shape)
+    d = plate.N + 1e-2 * rng.standard_normal(plate.N.shape)
+    f, h, _ = plate.forces(x, d)
+    dx_dir = rng.standard_normal(x.shape)
+    dd_dir = rng.standard_normal(d.shape)
+    step = 1e-7
+    up = plate.forces(x + step * dx_dir * 1e-3, d + step * dd_dir)[2]
+    down = plate.forces(x - step * dx_dir * 1e-3, d - step * dd_dir)[2]
+    numeric = (up - down) / (2 * step)
+    analytic = np.sum(f * dx_dir * 1e-3) + np.sum(h * dd_dir)
+    assert analytic == pytest.approx(numeric, rel=1e-5)
