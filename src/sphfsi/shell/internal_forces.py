@@ -75,6 +75,32 @@ def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse):
             J0_inverse[s, k] = np.linalg.inv(G)
 
 
+BLOCK = 64  # stress points per scratch allocation: small matrices are reused inside a block
+
+
+@njit(inline="always", cache=True)
+def _matmul(A, B, out):
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
+
+
+@njit(inline="always", cache=True)
+def _matmul_transposed_left(A, B, out):
+    """out = A^T B."""
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = A[0, r] * B[0, c] + A[1, r] * B[1, c] + A[2, r] * B[2, c]
+
+
+@njit(inline="always", cache=True)
+def _matmul_transposed_right(A, B, out):
+    """out = A B^T."""
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = A[r, 0] * B[c, 0] + A[r, 1] * B[c, 1] + A[r, 2] * B[c, 2]
+
+
 @njit(parallel=True, cache=True)
 def stress_point_resultants(
     indptr, nodes, phi, dphi, x, d, frame, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
@@ -83,40 +109,58 @@ def stress_point_resultants(
     """Resultants ``N_out`` (Ns, 2, 3), ``M_out`` (Ns, 2, 3), ``T_out`` (Ns, 3) and the strain energy
     ``energy_out`` (Ns,) (J) of every active stress point; zero for inactive ones."""
     n_sp = indptr.shape[0] - 1
-    for s in prange(n_sp):
-        for a in range(2):
-            for c in range(3):
-                N_out[s, a, c] = 0.0
-                M_out[s, a, c] = 0.0
-        for c in range(3):
-            T_out[s, c] = 0.0
-        energy_out[s] = 0.0
-        if not active[s]:
-            continue
+    n_blocks = (n_sp + BLOCK - 1) // BLOCK
+    for block in prange(n_blocks):
         g = np.empty((2, 3))
         dd = np.empty((2, 3))
         ds = np.empty(3)
         G = np.empty((3, 3))
+        F = np.empty((3, 3))
+        A = np.empty((3, 3))
+        B = np.empty((3, 3))
+        E_local = np.empty((3, 3))
         S_in = np.empty((3, 3))
         S_sh = np.empty((3, 3))
-        _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
-        T = frame[s]
-        for k in range(zeta.shape[0]):
-            _fibre_matrix(g, dd, ds, zeta[k], G)
-            J0i = J0_inverse[s, k]
-            F = G @ J0i
-            E_local = T.T @ (0.5 * (F.T @ F - np.eye(3))) @ T
-            psi_in, psi_sh = svk_plane_stress(E_local, S_in, S_sh, young, poisson, kappa)
-            S = weight[s] * S_in + shear_weight[s] * S_sh  # area-weighted, N/m^2 * m^2
-            q = F @ (T @ S @ T.T) @ J0i.T  # columns q_1, q_2, q_3 of P J0^-T, times area
-            w = thickness_weight[s, k]
+        for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
             for a in range(2):
                 for c in range(3):
-                    N_out[s, a, c] += w * q[c, a]
-                    M_out[s, a, c] += w * zeta[k] * q[c, a]
+                    N_out[s, a, c] = 0.0
+                    M_out[s, a, c] = 0.0
             for c in range(3):
-                T_out[s, c] += w * q[c, 2]
-            energy_out[s] += w * (weight[s] * psi_in + shear_weight[s] * psi_sh)
+                T_out[s, c] = 0.0
+            energy_out[s] = 0.0
+            if not active[s]:
+                continue
+            _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
+            T = frame[s]
+            for k in range(zeta.shape[0]):
+                _fibre_matrix(g, dd, ds, zeta[k], G)
+                J0i = J0_inverse[s, k]
+                _matmul(G, J0i, F)
+                _matmul_transposed_left(F, F, A)  # C = F^T F
+                for r in range(3):
+                    A[r, r] -= 1.0
+                _matmul(A, T, B)
+                _matmul_transposed_left(T, B, E_local)  # T^T (C - I) T
+                for r in range(3):
+                    for c in range(3):
+                        E_local[r, c] *= 0.5
+                psi_in, psi_sh = svk_plane_stress(E_local, S_in, S_sh, young, poisson, kappa)
+                for r in range(3):
+                    for c in range(3):
+                        A[r, c] = weight[s] * S_in[r, c] + shear_weight[s] * S_sh[r, c]  # N/m^2 * m^2
+                _matmul_transposed_right(A, T, B)
+                _matmul(T, B, A)  # S in global axes: T S_local T^T
+                _matmul(F, A, B)  # P = F S
+                _matmul_transposed_right(B, J0i, A)  # columns q_a of P J0^-T, times area
+                w = thickness_weight[s, k]
+                for a in range(2):
+                    for c in range(3):
+                        N_out[s, a, c] += w * A[c, a]
+                        M_out[s, a, c] += w * zeta[k] * A[c, a]
+                for c in range(3):
+                    T_out[s, c] += w * A[c, 2]
+                energy_out[s] += w * (weight[s] * psi_in + shear_weight[s] * psi_sh)
 
 
 @njit(parallel=True, cache=True)

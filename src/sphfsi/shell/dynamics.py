@@ -1,0 +1,207 @@
+"""Explicit dynamics of the SPH shell nodes (method.md 5.10, 5.13, 5.14).
+
+Each node carries a position ``x``, velocity ``v``, unit director ``d`` and angular velocity ``omega``
+(perpendicular to ``d``: the drilling rotation has neither stiffness nor inertia). With the internal
+forces ``f``, ``h`` of :mod:`sphfsi.shell.internal_forces`::
+
+    m_I dv_I/dt     = f_ext,I - f_I
+    J_I domega_I/dt = (I - d_I d_I^T) (mu_ext,I - d_I x h_I)
+
+integrated by leapfrog (velocities at half steps), the director turned by the Rodrigues formula,
+which keeps it a unit vector::
+
+    theta = dt omega^{n+1/2},   d^{n+1} = cos|theta| d^n + sin|theta| (theta/|theta| x d^n)
+
+Rotary inertia ``J_I = s rho t^3 A_I / 12`` is scaled by ``s = max(1, 1.5 kappa (1 - nu) Delta^2 / t^2)``
+so that the thickness-shear rotation mode does not limit the time step below the membrane one
+(Belytschko-Lin-Tsay; translational inertia is untouched). Fixed degrees of freedom have their velocity
+components zeroed after each kick. Optional mass-proportional damping ``dv/dt -= c v`` (and the same for
+omega) turns a run into a dynamic relaxation for static problems.
+
+Shapes: ``Nn`` nodes; all vectors (Nn, 3), SI units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit, prange
+
+from .internal_forces import (
+    gauss_thickness_points,
+    nodal_internal_forces,
+    reference_jacobians,
+    stress_point_resultants,
+    transpose_supports,
+)
+
+
+@dataclass
+class ShellModel:
+    """Reference data of one shell body: constant during a run (until fracture edits the supports)."""
+
+    X: np.ndarray
+    N: np.ndarray
+    mass: np.ndarray
+    rotary_inertia: np.ndarray
+    indptr: np.ndarray
+    nodes: np.ndarray
+    phi: np.ndarray
+    dphi: np.ndarray
+    frame: np.ndarray  # (Ns, 3, 3), columns T1, T2, T3
+    weight: np.ndarray
+    shear_weight: np.ndarray
+    active: np.ndarray
+    zeta: np.ndarray
+    thickness_weight: np.ndarray
+    J0_inverse: np.ndarray
+    transposed: tuple
+    young: float
+    poisson: float
+    kappa: float
+    density: float
+    thickness: float
+    spacing: float
+    fixed: np.ndarray  # (Nn, 6) bool: translations x, y, z then rotations x, y, z
+    damping: float = 0.0  # 1/s
+
+    @property
+    def n_nodes(self) -> int:
+        return self.X.shape[0]
+
+    @property
+    def n_stress_points(self) -> int:
+        return self.indptr.shape[0] - 1
+
+
+def rotary_inertia_scaling(spacing: float, thickness: float, poisson: float, kappa: float) -> float:
+    """s = max(1, 1.5 kappa (1 - nu) Delta^2 / t^2) (method.md 5.14)."""
+    return max(1.0, 1.5 * kappa * (1.0 - poisson) * spacing**2 / thickness**2)
+
+
+def make_shell_model(
+    X, N, node_area, indptr, nodes, phi, dphi, frame, weight, shear_weight, active, *, young, poisson, density,
+    thickness, spacing, kappa=5.0 / 6.0, thickness_points=2, fixed=None, damping=0.0,
+) -> ShellModel:
+    """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians."""
+    zeta, w = gauss_thickness_points(thickness, thickness_points)
+    ns = indptr.shape[0] - 1
+    J0i = np.empty((ns, zeta.shape[0], 3, 3))
+    reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0i)
+    scaling = rotary_inertia_scaling(spacing, thickness, poisson, kappa)
+    return ShellModel(
+        X=X, N=N, mass=density * thickness * node_area,
+        rotary_inertia=scaling * density * thickness**3 * node_area / 12.0,
+        indptr=indptr, nodes=nodes, phi=phi, dphi=dphi, frame=frame, weight=weight, shear_weight=shear_weight,
+        active=active, zeta=zeta, thickness_weight=np.tile(w, (ns, 1)), J0_inverse=J0i,
+        transposed=transpose_supports(indptr, nodes, X.shape[0]),
+        young=young, poisson=poisson, kappa=kappa, density=density, thickness=thickness, spacing=spacing,
+        fixed=np.zeros((X.shape[0], 6), dtype=np.bool_) if fixed is None else fixed, damping=damping,
+    )
+
+
+@dataclass
+class ShellState:
+    x: np.ndarray
+    v: np.ndarray
+    d: np.ndarray
+    omega: np.ndarray
+    time: float = 0.0
+    step: int = 0
+    external_work: float = 0.0
+    damping_work: float = 0.0
+
+
+def initial_state(model: ShellModel, velocity=None) -> ShellState:
+    n = model.n_nodes
+    v = np.zeros((n, 3)) if velocity is None else np.array(velocity, dtype=float)
+    return ShellState(x=model.X.copy(), v=v, d=model.N.copy(), omega=np.zeros((n, 3)))
+
+
+@dataclass
+class ShellForces:
+    """Internal forces and energies at one configuration."""
+
+    force: np.ndarray  # f_I (N)
+    h: np.ndarray  # h_I (N m), conjugate to the director
+    moment: np.ndarray  # d_I x h_I (N m)
+    strain_energy: float
+    N: np.ndarray = field(repr=False, default=None)
+    M: np.ndarray = field(repr=False, default=None)
+    T: np.ndarray = field(repr=False, default=None)
+
+
+def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray) -> ShellForces:
+    ns, nn = model.n_stress_points, model.n_nodes
+    N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
+    stress_point_resultants(
+        model.indptr, model.nodes, model.phi, model.dphi, x, d, model.frame, model.J0_inverse, model.zeta,
+        model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
+        model.kappa, N, M, T, energy,
+    )
+    f, h = np.empty((nn, 3)), np.empty((nn, 3))
+    nodal_internal_forces(*model.transposed, model.phi, model.dphi, N, M, T, f, h)
+    return ShellForces(f, h, np.cross(d, h), float(np.sum(energy)), N, M, T)
+
+
+def stable_time_step(model: ShellModel, factor: float = 0.5) -> float:
+    """factor * Delta / c_p, c_p = sqrt(E / (rho (1 - nu^2))) the plate wave speed (method.md 5.14)."""
+    c_p = np.sqrt(model.young / (model.density * (1.0 - model.poisson**2)))
+    return factor * model.spacing / c_p
+
+
+@njit(parallel=True, cache=True)
+def _kick(v, omega, d, force, moment, mass, inertia, fixed, dt, damping):
+    for i in prange(v.shape[0]):
+        for c in range(3):
+            v[i, c] = (v[i, c] + dt * force[i, c] / mass[i]) * (1.0 - damping * dt)
+        dot = 0.0
+        for c in range(3):
+            omega[i, c] = (omega[i, c] + dt * moment[i, c] / inertia[i]) * (1.0 - damping * dt)
+            dot += omega[i, c] * d[i, c]
+        for c in range(3):
+            omega[i, c] -= dot * d[i, c]  # no drilling rotation
+        for c in range(3):
+            if fixed[i, c]:
+                v[i, c] = 0.0
+            if fixed[i, 3 + c]:
+                omega[i, c] = 0.0
+
+
+@njit(parallel=True, cache=True)
+def _drift(x, v, d, omega, dt):
+    for i in prange(x.shape[0]):
+        t0 = dt * omega[i, 0]
+        t1 = dt * omega[i, 1]
+        t2 = dt * omega[i, 2]
+        angle = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        for c in range(3):
+            x[i, c] += dt * v[i, c]
+        if angle > 0.0:
+            k0, k1, k2 = t0 / angle, t1 / angle, t2 / angle
+            c_a, s_a = np.cos(angle), np.sin(angle)
+            d0, d1, d2 = d[i, 0], d[i, 1], d[i, 2]
+            dot = k0 * d0 + k1 * d1 + k2 * d2
+            d[i, 0] = c_a * d0 + s_a * (k1 * d2 - k2 * d1) + (1 - c_a) * dot * k0
+            d[i, 1] = c_a * d1 + s_a * (k2 * d0 - k0 * d2) + (1 - c_a) * dot * k1
+            d[i, 2] = c_a * d2 + s_a * (k0 * d1 - k1 * d0) + (1 - c_a) * dot * k2
+
+
+def step(model: ShellModel, state: ShellState, dt: float, external_force=None, external_moment=None) -> ShellForces:
+    """One leapfrog step of size ``dt`` (constant; the first call does a half kick from v^0)."""
+    forces = internal_forces(model, state.x, state.d)
+    f = -forces.force if external_force is None else external_force - forces.force
+    mu = -forces.moment if external_moment is None else external_moment - forces.moment
+    kick = 0.5 * dt if state.step == 0 else dt
+    _kick(state.v, state.omega, state.d, f, mu, model.mass, model.rotary_inertia, model.fixed, kick, model.damping)
+    _drift(state.x, state.v, state.d, state.omega, dt)
+    state.time += dt
+    state.step += 1
+    return forces
+
+
+def kinetic_energy(model: ShellModel, v: np.ndarray, omega: np.ndarray) -> float:
+    return 0.5 * float(np.sum(model.mass * np.einsum("ij,ij->i", v, v))) + 0.5 * float(
+        np.sum(model.rotary_inertia * np.einsum("ij,ij->i", omega, omega))
+    )
