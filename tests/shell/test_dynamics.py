@@ -10,8 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from flat_plate import POISSON, YOUNG, Plate
-from sphfsi.shell.dynamics import _drift, initial_state, kinetic_energy, make_shell_model, stable_time_step, step
+from sphfsi.shell.dynamics import _drift, initial_state, kinetic_energy, model_from_surface, stable_time_step, step
+from sphfsi.shell.geometry import rectangular_plate
+
+YOUNG = 210e9
+POISSON = 0.3
 
 SIDE = 1.0
 THICKNESS = 0.01
@@ -24,20 +27,16 @@ def first_frequency() -> float:
 
 
 def simply_supported_plate(cells: int):
-    plate = Plate(nx=cells, ny=cells, dx=SIDE / cells, thickness=THICKNESS)
-    X = plate.X
-    dx = SIDE / cells
-    ix, iy = np.round(X[:, 0] / dx).astype(int), np.round(X[:, 1] / dx).astype(int)
-    on_x_edge, on_y_edge = (ix == 0) | (ix == cells), (iy == 0) | (iy == cells)
-    area = np.full(len(X), dx * dx) * np.where(on_x_edge, 0.5, 1.0) * np.where(on_y_edge, 0.5, 1.0)
-    fixed = np.zeros((len(X), 6), dtype=bool)
-    fixed[on_x_edge | on_y_edge, 2] = True  # deflection held on the edges, rotations free
-    fixed[:, :2] = True  # in-plane motion does not couple with small deflections
-    model = make_shell_model(
-        X, plate.N, area, plate.indptr, plate.nodes, plate.phi, plate.dphi, plate.frame, plate.weight,
-        plate.weight, np.ones(len(plate.Xs), dtype=bool), young=YOUNG, poisson=POISSON, density=DENSITY,
-        thickness=THICKNESS, spacing=dx, fixed=fixed,
+    """The default discretisation: 2x2 + centre stress points with shear blend, linear MLS, h = 1.3 dx."""
+    surface = rectangular_plate(SIDE, SIDE, cells, cells, THICKNESS)
+    X = surface.X
+    on_edge = (np.abs(X[:, 0]) < 1e-9) | (np.abs(X[:, 0] - SIDE) < 1e-9) | (np.abs(X[:, 1]) < 1e-9) | (
+        np.abs(X[:, 1] - SIDE) < 1e-9
     )
+    fixed = np.zeros((len(X), 6), dtype=bool)
+    fixed[on_edge, 2] = True  # deflection held on the edges, rotations free
+    fixed[:, :2] = True  # in-plane motion does not couple with small deflections
+    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed)
     v = np.zeros((len(X), 3))
     v[:, 2] = 1e-3 * np.sin(np.pi * X[:, 0] / SIDE) * np.sin(np.pi * X[:, 1] / SIDE)
     return model, initial_state(model, v)

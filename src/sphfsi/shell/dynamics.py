@@ -205,3 +205,24 @@ def kinetic_energy(model: ShellModel, v: np.ndarray, omega: np.ndarray) -> float
     return 0.5 * float(np.sum(model.mass * np.einsum("ij,ij->i", v, v))) + 0.5 * float(
         np.sum(model.rotary_inertia * np.einsum("ij,ij->i", omega, omega))
     )
+
+
+def model_from_surface(
+    surface, *, young: float, poisson: float, density: float, h_over_spacing: float = 1.3, order: int = 1,
+    fixed=None, damping: float = 0.0, thickness_points: int = 2,
+) -> ShellModel:
+    """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
+    supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta, built once in the reference
+    configuration; stress points whose MLS is not active carry no internal force."""
+    from ..mls import ACTIVE, mls_shape_functions
+    from .supports import stress_point_supports
+
+    h = h_over_spacing * surface.spacing
+    indptr, nodes, xi = stress_point_supports(surface.X, surface.patch, surface.Xs, surface.frame, surface.patch_s, 2 * h)
+    mls = mls_shape_functions(indptr, xi, np.full(surface.Xs.shape[0], h), order)
+    return make_shell_model(
+        surface.X, surface.N, surface.area, indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
+        surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
+        thickness=surface.thickness, spacing=surface.spacing, fixed=fixed, damping=damping,
+        thickness_points=thickness_points,
+    )
