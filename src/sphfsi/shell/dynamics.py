@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit, prange
+from scipy.spatial import cKDTree
 
 from .internal_forces import (
     gauss_thickness_points,
@@ -62,7 +63,7 @@ class ShellModel:
     kappa: float
     density: float
     thickness: float
-    spacing: float
+    spacing: float  # smallest node spacing, m
     fixed: np.ndarray  # (Nn, 6) bool: translations x, y, z then rotations x, y, z
     damping: float = 0.0  # 1/s
 
@@ -212,17 +213,19 @@ def model_from_surface(
     fixed=None, damping: float = 0.0, thickness_points: int = 2,
 ) -> ShellModel:
     """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
-    supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta, built once in the reference
-    configuration; stress points whose MLS is not active carry no internal force."""
+    supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta (the surface's largest spacing), built
+    once in the reference configuration; stress points whose MLS is not active carry no internal force.
+    The time step and the rotary-inertia scaling use the smallest node spacing (the stiffest mode)."""
     from ..mls import ACTIVE, mls_shape_functions
     from .supports import stress_point_supports
 
     h = h_over_spacing * surface.spacing
+    closest = cKDTree(surface.X).query(surface.X, k=2)[0][:, 1]
     indptr, nodes, xi = stress_point_supports(surface.X, surface.patch, surface.Xs, surface.frame, surface.patch_s, 2 * h)
     mls = mls_shape_functions(indptr, xi, np.full(surface.Xs.shape[0], h), order)
     return make_shell_model(
         surface.X, surface.N, surface.area, indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
         surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
-        thickness=surface.thickness, spacing=surface.spacing, fixed=fixed, damping=damping,
+        thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
         thickness_points=thickness_points,
     )
