@@ -22,6 +22,19 @@ of P : dF with the same derivative operator as the strains, so the discrete syst
     f_I = sum_s sum_a N_a(s) phi_I,a(s),    h_I = sum_s [ sum_a M_a(s) phi_I,a(s) + T(s) phi_I(s) ]
 
 The nodal moment is ``d_I x h_I`` (only the part of h normal to the director does work).
+
+The interpolated director is renormalised (method.md 5.5): the MLS average of unit nodal directors is
+shorter than 1 wherever they differ in direction (every curved shell), and that shortening would soften
+the bending response and let a nodal director zig-zag grow. The kinematics use::
+
+    u = d_s / |d_s|,   u_,a = (I - u u^T) d_,a / |d_s|
+
+and the resultants conjugate to u and u_,a (T^, M^_a) are mapped back to those conjugate to d_s and
+d_,a by the chain rule, so that the forces stay the exact gradient of the strain energy::
+
+    M_a = P M^_a / n,   T = P T^ / n - sum_a [(u . d_,a) P M^_a + (M^_a . u) P d_,a + (M^_a . P d_,a) u] / n^2
+
+with n = |d_s| and P = I - u u^T.
 In-plane (membrane and bending) stresses are weighted by the stress point's ``weight`` and transverse
 shear by its ``shear_weight`` (the 2x2 + centre layout with shear blend of method.md 5.4).
 
@@ -52,6 +65,19 @@ def _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds):
 
 
 @njit(cache=True)
+def _renormalise(dd, ds, unit_dd, unit_ds):
+    """u = d_s / |d_s| and u_,a = (I - u u^T) d_,a / |d_s|; returns |d_s|."""
+    n = np.sqrt(ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2])
+    for c in range(3):
+        unit_ds[c] = ds[c] / n
+    for a in range(2):
+        along = unit_ds[0] * dd[a, 0] + unit_ds[1] * dd[a, 1] + unit_ds[2] * dd[a, 2]
+        for c in range(3):
+            unit_dd[a, c] = (dd[a, c] - along * unit_ds[c]) / n
+    return n
+
+
+@njit(cache=True)
 def _fibre_matrix(g, dd, ds, zeta, out):
     """G(zeta) = [g_1 + zeta d_,1 | g_2 + zeta d_,2 | d_s] (columns)."""
     for c in range(3):
@@ -69,9 +95,12 @@ def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse):
         dd = np.empty((2, 3))
         ds = np.empty(3)
         G = np.empty((3, 3))
+        unit_dd = np.empty((2, 3))
+        unit_ds = np.empty(3)
         _tangents(s, indptr, nodes, phi, dphi, X, N, g, dd, ds)
+        _renormalise(dd, ds, unit_dd, unit_ds)
         for k in range(zeta.shape[0]):
-            _fibre_matrix(g, dd, ds, zeta[k], G)
+            _fibre_matrix(g, unit_dd, unit_ds, zeta[k], G)
             J0_inverse[s, k] = np.linalg.inv(G)
 
 
@@ -121,6 +150,8 @@ def stress_point_resultants(
         E_local = np.empty((3, 3))
         S_in = np.empty((3, 3))
         S_sh = np.empty((3, 3))
+        unit_dd = np.empty((2, 3))
+        unit_ds = np.empty(3)
         for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
             for a in range(2):
                 for c in range(3):
@@ -132,9 +163,10 @@ def stress_point_resultants(
             if not active[s]:
                 continue
             _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
+            n = _renormalise(dd, ds, unit_dd, unit_ds)
             T = frame[s]
             for k in range(zeta.shape[0]):
-                _fibre_matrix(g, dd, ds, zeta[k], G)
+                _fibre_matrix(g, unit_dd, unit_ds, zeta[k], G)
                 J0i = J0_inverse[s, k]
                 _matmul(G, J0i, F)
                 _matmul_transposed_left(F, F, A)  # C = F^T F
@@ -161,6 +193,34 @@ def stress_point_resultants(
                 for c in range(3):
                     T_out[s, c] += w * A[c, 2]
                 energy_out[s] += w * (weight[s] * psi_in + shear_weight[s] * psi_sh)
+            _chain_rule_through_renormalisation(s, dd, unit_ds, n, M_out, T_out)
+
+
+@njit(inline="always", cache=True)
+def _chain_rule_through_renormalisation(s, dd, u, n, M, T):
+    """Map M^_a, T^ (conjugate to u_,a and u) in place to M_a, T (conjugate to d_,a and d_s)."""
+    t_hat0, t_hat1, t_hat2 = T[s, 0], T[s, 1], T[s, 2]
+    u_t = u[0] * t_hat0 + u[1] * t_hat1 + u[2] * t_hat2
+    t0 = (t_hat0 - u_t * u[0]) / n
+    t1 = (t_hat1 - u_t * u[1]) / n
+    t2 = (t_hat2 - u_t * u[2]) / n
+    for a in range(2):
+        m0, m1, m2 = M[s, a, 0], M[s, a, 1], M[s, a, 2]
+        u_m = u[0] * m0 + u[1] * m1 + u[2] * m2
+        u_d = u[0] * dd[a, 0] + u[1] * dd[a, 1] + u[2] * dd[a, 2]
+        pm0, pm1, pm2 = m0 - u_m * u[0], m1 - u_m * u[1], m2 - u_m * u[2]  # P M^_a
+        pd0, pd1, pd2 = dd[a, 0] - u_d * u[0], dd[a, 1] - u_d * u[1], dd[a, 2] - u_d * u[2]  # P d_,a
+        m_pd = m0 * pd0 + m1 * pd1 + m2 * pd2
+        n2 = n * n
+        t0 -= (u_d * pm0 + u_m * pd0 + m_pd * u[0]) / n2
+        t1 -= (u_d * pm1 + u_m * pd1 + m_pd * u[1]) / n2
+        t2 -= (u_d * pm2 + u_m * pd2 + m_pd * u[2]) / n2
+        M[s, a, 0] = pm0 / n
+        M[s, a, 1] = pm1 / n
+        M[s, a, 2] = pm2 / n
+    T[s, 0] = t0
+    T[s, 1] = t1
+    T[s, 2] = t2
 
 
 @njit(parallel=True, cache=True)
