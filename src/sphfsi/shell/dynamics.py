@@ -229,3 +229,30 @@ def model_from_surface(
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
         thickness_points=thickness_points,
     )
+
+
+def highest_frequency(model: ShellModel, iterations: int = 40, seed: int = 0) -> float:
+    """omega_max (rad/s) of the linearised shell about its reference state, by power iteration on
+    M^-1 K (method.md 5.14): K u is a finite difference of the internal forces, translations and
+    rotations together, fixed degrees of freedom left out. Explicit central differences are stable
+    for dt < 2 / omega_max."""
+    rng = np.random.default_rng(seed)
+    X, N = model.X, model.N
+    free = ~model.fixed
+    base = internal_forces(model, X, N)
+    u = rng.standard_normal((model.n_nodes, 3)) * free[:, :3]
+    theta = rng.standard_normal((model.n_nodes, 3)) * free[:, 3:]
+    scale = 1e-7 * model.spacing
+    estimate = 0.0
+    for _ in range(iterations):
+        size = np.sqrt(np.sum(model.mass[:, None] * u**2) + np.sum(model.rotary_inertia[:, None] * theta**2))
+        u, theta = u / size, theta / size
+        eps = scale / max(np.abs(u).max(), np.abs(theta).max() * model.spacing, 1e-300)
+        perturbed = internal_forces(model, X + eps * u, N + eps * np.cross(theta, N))
+        force = (perturbed.force - base.force) / eps
+        moment = (perturbed.moment - base.moment) / eps
+        moment -= np.einsum("ij,ij->i", moment, N)[:, None] * N  # no drilling
+        estimate = float(np.sum(force * u) + np.sum(moment * theta))  # Rayleigh quotient, M-normalised
+        u = force / model.mass[:, None] * free[:, :3]
+        theta = moment / model.rotary_inertia[:, None] * free[:, 3:]
+    return float(np.sqrt(max(estimate, 0.0)))
