@@ -6,6 +6,7 @@ import numpy as np
 from sphfsi.mls import ACTIVE, mls_shape_functions
 from sphfsi.shell.internal_forces import (
     gauss_thickness_points,
+    local_reference_maps,
     nodal_internal_forces,
     reference_jacobians,
     stress_point_resultants,
@@ -56,7 +57,7 @@ class Plate:
         ns = self.Xs.shape[0]
         N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
         stress_point_resultants(
-            self.indptr, self.nodes, self.phi, self.dphi, x, d, self.frame, self.J0i, self.zeta,
+            self.indptr, self.nodes, self.phi, self.dphi, x, d, local_reference_maps(self.J0i, self.frame), self.zeta,
             self.thickness_weight, self.weight, self.weight, np.ones(ns, dtype=np.bool_), YOUNG, POISSON, KAPPA,
             N, M, T, energy,
         )

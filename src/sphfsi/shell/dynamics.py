@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 
 from .internal_forces import (
     gauss_thickness_points,
+    local_reference_maps,
     nodal_internal_forces,
     reference_jacobians,
     stress_point_resultants,
@@ -57,6 +58,7 @@ class ShellModel:
     zeta: np.ndarray
     thickness_weight: np.ndarray
     J0_inverse: np.ndarray
+    reference_to_local: np.ndarray  # J0^-1 T_s, (Ns, Ng, 3, 3)
     transposed: tuple
     young: float
     poisson: float
@@ -96,6 +98,7 @@ def make_shell_model(
         rotary_inertia=scaling * density * thickness**3 * node_area / 12.0,
         indptr=indptr, nodes=nodes, phi=phi, dphi=dphi, frame=frame, weight=weight, shear_weight=shear_weight,
         active=active, zeta=zeta, thickness_weight=np.tile(w, (ns, 1)), J0_inverse=J0i,
+        reference_to_local=local_reference_maps(J0i, frame),
         transposed=transpose_supports(indptr, nodes, X.shape[0]),
         young=young, poisson=poisson, kappa=kappa, density=density, thickness=thickness, spacing=spacing,
         fixed=np.zeros((X.shape[0], 6), dtype=np.bool_) if fixed is None else fixed, damping=damping,
@@ -137,7 +140,7 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray) -> ShellFor
     ns, nn = model.n_stress_points, model.n_nodes
     N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
     stress_point_resultants(
-        model.indptr, model.nodes, model.phi, model.dphi, x, d, model.frame, model.J0_inverse, model.zeta,
+        model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
         model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
         model.kappa, N, M, T, energy,
     )

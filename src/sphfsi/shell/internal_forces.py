@@ -132,10 +132,11 @@ def _matmul_transposed_right(A, B, out):
 
 @njit(parallel=True, cache=True)
 def stress_point_resultants(
-    indptr, nodes, phi, dphi, x, d, frame, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
+    indptr, nodes, phi, dphi, x, d, reference_to_local, zeta, thickness_weight, weight, shear_weight, active,
     young, poisson, kappa, N_out, M_out, T_out, energy_out,
 ):
-    """Resultants ``N_out`` (Ns, 2, 3), ``M_out`` (Ns, 2, 3), ``T_out`` (Ns, 3) and the strain energy
+    """``reference_to_local`` (Ns, Ng, 3, 3) = J0(zeta_g)^-1 T_s (see :func:`local_reference_maps`).
+    Resultants ``N_out`` (Ns, 2, 3), ``M_out`` (Ns, 2, 3), ``T_out`` (Ns, 3) and the strain energy
     ``energy_out`` (Ns,) (J) of every active stress point; zero for inactive ones."""
     n_sp = indptr.shape[0] - 1
     n_blocks = (n_sp + BLOCK - 1) // BLOCK
@@ -146,7 +147,7 @@ def stress_point_resultants(
         G = np.empty((3, 3))
         F = np.empty((3, 3))
         A = np.empty((3, 3))
-        B = np.empty((3, 3))
+        C = np.empty((3, 3))
         E_local = np.empty((3, 3))
         S_in = np.empty((3, 3))
         S_sh = np.empty((3, 3))
@@ -164,27 +165,22 @@ def stress_point_resultants(
                 continue
             _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
             n = _renormalise(dd, ds, unit_dd, unit_ds)
-            T = frame[s]
             for k in range(zeta.shape[0]):
                 _fibre_matrix(g, unit_dd, unit_ds, zeta[k], G)
-                J0i = J0_inverse[s, k]
-                _matmul(G, J0i, F)
-                _matmul_transposed_left(F, F, A)  # C = F^T F
+                B = reference_to_local[s, k]
+                _matmul(G, B, F)  # F T: the deformation gradient applied to the local reference axes
+                _matmul_transposed_left(F, F, E_local)
                 for r in range(3):
-                    A[r, r] -= 1.0
-                _matmul(A, T, B)
-                _matmul_transposed_left(T, B, E_local)  # T^T (C - I) T
+                    E_local[r, r] -= 1.0
                 for r in range(3):
                     for c in range(3):
-                        E_local[r, c] *= 0.5
+                        E_local[r, c] *= 0.5  # T^T E T = ((F T)^T (F T) - I) / 2, T orthonormal
                 psi_in, psi_sh = svk_plane_stress(E_local, S_in, S_sh, young, poisson, kappa)
                 for r in range(3):
                     for c in range(3):
                         A[r, c] = weight[s] * S_in[r, c] + shear_weight[s] * S_sh[r, c]  # N/m^2 * m^2
-                _matmul_transposed_right(A, T, B)
-                _matmul(T, B, A)  # S in global axes: T S_local T^T
-                _matmul(F, A, B)  # P = F S
-                _matmul_transposed_right(B, J0i, A)  # columns q_a of P J0^-T, times area
+                _matmul(F, A, C)
+                _matmul_transposed_right(C, B, A)  # P J0^-T = (F T) S_local (J0^-1 T)^T, times area
                 w = thickness_weight[s, k]
                 for a in range(2):
                     for c in range(3):
@@ -248,6 +244,12 @@ def nodal_internal_forces(node_indptr, node_entries, entry_sp, phi, dphi, N, M, 
         h_out[i, 0] = h0
         h_out[i, 1] = h1
         h_out[i, 2] = h2
+
+
+def local_reference_maps(J0_inverse: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """J0(zeta_g)^-1 T_s (Ns, Ng, 3, 3): with it, F T_s = G(zeta) (J0^-1 T_s) in one product, and the
+    local strain and the stress resultants need no further change of axes."""
+    return np.ascontiguousarray(np.einsum("sgij,sjk->sgik", J0_inverse, frame))
 
 
 def transpose_supports(indptr: np.ndarray, nodes: np.ndarray, n_nodes: int):
