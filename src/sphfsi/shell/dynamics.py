@@ -78,6 +78,20 @@ class ShellModel:
         return self.indptr.shape[0] - 1
 
 
+def check_material(*, young, poisson, density, thickness, key: str = "shell") -> None:
+    """E > 0, -1 < nu < 0.5, rho > 0, t > 0, each with a one-line error naming it."""
+    from ..errors import CaseError
+
+    if not young > 0:
+        raise CaseError(f"{key}.young", f"must be > 0, got {young!r}")
+    if not -1.0 < poisson < 0.5:
+        raise CaseError(f"{key}.poisson", f"must lie in (-1, 0.5), got {poisson!r}")
+    if not density > 0:
+        raise CaseError(f"{key}.density", f"must be > 0, got {density!r}")
+    if not thickness > 0:
+        raise CaseError(f"{key}.thickness", f"must be > 0, got {thickness!r}")
+
+
 def rotary_inertia_scaling(spacing: float, thickness: float, poisson: float, kappa: float) -> float:
     """s = max(1, 1.5 kappa (1 - nu) Delta^2 / t^2) (method.md 5.14)."""
     return max(1.0, 1.5 * kappa * (1.0 - poisson) * spacing**2 / thickness**2)
@@ -87,7 +101,9 @@ def make_shell_model(
     X, N, node_area, indptr, nodes, phi, dphi, frame, weight, shear_weight, active, *, young, poisson, density,
     thickness, spacing, kappa=5.0 / 6.0, thickness_points=2, fixed=None, damping=0.0,
 ) -> ShellModel:
-    """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians."""
+    """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians.
+    Non-physical material data raise :class:`sphfsi.errors.CaseError` naming the quantity."""
+    check_material(young=young, poisson=poisson, density=density, thickness=thickness)
     zeta, w = gauss_thickness_points(thickness, thickness_points)
     ns = indptr.shape[0] - 1
     J0i = np.empty((ns, zeta.shape[0], 3, 3))
