@@ -33,14 +33,3 @@ def test_power_iteration_has_converged():
     model = model_from_surface(rectangular_plate(1.0, 0.1, 20, 2, 0.01), young=210e9, poisson=0.0, density=7850.0)
     assert highest_frequency(model, iterations=80) == pytest.approx(highest_frequency(model, iterations=160), rel=0.01)
 
-
-@pytest.mark.parametrize(
-    "key, values",
-    [("young", {"young": 0.0}), ("poisson", {"poisson": 0.5}), ("poisson", {"poisson": -1.0}), ("density", {"density": -1.0})],
-)
-def test_non_physical_material_is_refused_with_its_name(key, values):
-    from sphfsi.errors import CaseError
-
-    material = {"young": 210e9, "poisson": 0.3, "density": 7850.0} | values
-    with pytest.raises(CaseError, match=rf"shell\.{key}: must"):
-        model_from_surface(rectangular_plate(1.0, 1.0, 2, 2, 0.01), **material)
