@@ -18,8 +18,11 @@ DENSITY = 7850.0
 KAPPA = 5.0 / 6.0
 
 
-@pytest.mark.parametrize("slenderness", [0.1, 0.03, 0.01])
-def test_tip_deflection_matches_timoshenko_beam(slenderness):
+@pytest.mark.parametrize(
+    "slenderness, rule, points", [(0.1, "gauss", 2), (0.03, "gauss", 2), (0.01, "gauss", 2), (0.1, "lobatto", 5)]
+)
+def test_tip_deflection_matches_timoshenko_beam(slenderness, rule, points):
+    """Also with the 5 Gauss-Lobatto thickness points meant for plasticity (exact for elastic bending)."""
     thickness = slenderness * LENGTH
     surface = rectangular_plate(LENGTH, WIDTH, 20, 2, thickness)
     X = surface.X
@@ -29,7 +32,10 @@ def test_tip_deflection_matches_timoshenko_beam(slenderness):
     fixed[clamped] = True  # node row on the clamped edge: translations and rotations held
     inertia, area = WIDTH * thickness**3 / 12, WIDTH * thickness
     omega_1 = 3.516 * np.sqrt(YOUNG * inertia / (DENSITY * area * LENGTH**4))
-    model = model_from_surface(surface, young=YOUNG, poisson=0.0, density=DENSITY, fixed=fixed, damping=2 * omega_1)
+    model = model_from_surface(
+        surface, young=YOUNG, poisson=0.0, density=DENSITY, fixed=fixed, damping=2 * omega_1,
+        thickness_rule=rule, thickness_points=points,
+    )
     load = 1e-3 * 3 * YOUNG * inertia / LENGTH**3  # a tip deflection of about L / 1000: linear regime
     force = np.zeros((len(X), 3))
     force[tip, 2] = load * surface.area[tip] / surface.area[tip].sum()

@@ -31,6 +31,7 @@ from scipy.spatial import cKDTree
 
 from .internal_forces import (
     gauss_thickness_points,
+    lobatto_thickness_points,
     local_reference_maps,
     nodal_internal_forces,
     reference_jacobians,
@@ -99,12 +100,13 @@ def rotary_inertia_scaling(spacing: float, thickness: float, poisson: float, kap
 
 def make_shell_model(
     X, N, node_area, indptr, nodes, phi, dphi, frame, weight, shear_weight, active, *, young, poisson, density,
-    thickness, spacing, kappa=5.0 / 6.0, thickness_points=2, fixed=None, damping=0.0,
+    thickness, spacing, kappa=5.0 / 6.0, thickness_points=2, thickness_rule="gauss", fixed=None, damping=0.0,
 ) -> ShellModel:
     """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians.
     Non-physical material data raise :class:`sphfsi.errors.CaseError` naming the quantity."""
     check_material(young=young, poisson=poisson, density=density, thickness=thickness)
-    zeta, w = gauss_thickness_points(thickness, thickness_points)
+    rule = {"gauss": gauss_thickness_points, "lobatto": lobatto_thickness_points}[thickness_rule]
+    zeta, w = rule(thickness, thickness_points)
     ns = indptr.shape[0] - 1
     J0i = np.empty((ns, zeta.shape[0], 3, 3))
     reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0i)
@@ -229,7 +231,7 @@ def kinetic_energy(model: ShellModel, v: np.ndarray, omega: np.ndarray) -> float
 
 def model_from_surface(
     surface, *, young: float, poisson: float, density: float, h_over_spacing: float = 1.3, order: int = 1,
-    fixed=None, damping: float = 0.0, thickness_points: int = 2,
+    fixed=None, damping: float = 0.0, thickness_points: int = 2, thickness_rule: str = "gauss",
 ) -> ShellModel:
     """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
     supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta (the surface's largest spacing), built
@@ -246,7 +248,7 @@ def model_from_surface(
         surface.X, surface.N, surface.area, indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
         surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
-        thickness_points=thickness_points,
+        thickness_points=thickness_points, thickness_rule=thickness_rule,
     )
 
 

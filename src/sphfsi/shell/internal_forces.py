@@ -263,6 +263,19 @@ def transpose_supports(indptr: np.ndarray, nodes: np.ndarray, n_nodes: int):
 
 
 def gauss_thickness_points(thickness: float, count: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """Through-thickness Gauss points zeta_g (m) and weights (m) on [-t/2, t/2]."""
+    """Through-thickness Gauss points zeta_g (m) and weights (m) on [-t/2, t/2] (2 integrate a linear
+    elastic stress exactly, method.md 5.9)."""
     points, weights = np.polynomial.legendre.leggauss(count)
+    return 0.5 * thickness * points, 0.5 * thickness * weights
+
+
+def lobatto_thickness_points(thickness: float, count: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Lobatto points and weights on [-t/2, t/2], skins included (where yielding and damage
+    start; method.md 5.9 recommends 5 for plasticity). Points: the end points and the roots of P'_{n-1}."""
+    if count < 2:
+        raise ValueError("Gauss-Lobatto needs at least 2 points")
+    legendre = np.polynomial.legendre.Legendre.basis(count - 1)
+    inner = np.sort(np.real(legendre.deriv().roots()))
+    points = np.concatenate([[-1.0], inner, [1.0]])
+    weights = 2.0 / (count * (count - 1) * legendre(points) ** 2)
     return 0.5 * thickness * points, 0.5 * thickness * weights
