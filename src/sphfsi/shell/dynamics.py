@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit, prange
 from scipy.spatial import cKDTree
 
+from .corotational import corotational_resultants
 from .internal_forces import (
     gauss_thickness_points,
     lobatto_thickness_points,
@@ -69,6 +70,7 @@ class ShellModel:
     spacing: float  # smallest node spacing, m
     fixed: np.ndarray  # (Nn, 6) bool: translations x, y, z then rotations x, y, z
     damping: float = 0.0  # 1/s
+    constitutive: str = "svk"  # "svk" (path A, total) or "corotational" (path B, incremental)
 
     @property
     def n_nodes(self) -> int:
@@ -101,10 +103,13 @@ def rotary_inertia_scaling(spacing: float, thickness: float, poisson: float, kap
 def make_shell_model(
     X, N, node_area, indptr, nodes, phi, dphi, frame, weight, shear_weight, active, *, young, poisson, density,
     thickness, spacing, kappa=5.0 / 6.0, thickness_points=2, thickness_rule="gauss", fixed=None, damping=0.0,
+    constitutive="svk",
 ) -> ShellModel:
     """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians.
     Non-physical material data raise :class:`sphfsi.errors.CaseError` naming the quantity."""
     check_material(young=young, poisson=poisson, density=density, thickness=thickness)
+    if constitutive not in ("svk", "corotational"):
+        raise ValueError(f"constitutive must be 'svk' or 'corotational', got {constitutive!r}")
     rule = {"gauss": gauss_thickness_points, "lobatto": lobatto_thickness_points}[thickness_rule]
     zeta, w = rule(thickness, thickness_points)
     ns = indptr.shape[0] - 1
@@ -120,6 +125,7 @@ def make_shell_model(
         transposed=transpose_supports(indptr, nodes, X.shape[0]),
         young=young, poisson=poisson, kappa=kappa, density=density, thickness=thickness, spacing=spacing,
         fixed=np.zeros((X.shape[0], 6), dtype=np.bool_) if fixed is None else fixed, damping=damping,
+        constitutive=constitutive,
     )
 
 
@@ -133,12 +139,20 @@ class ShellState:
     step: int = 0
     external_work: float = 0.0
     damping_work: float = 0.0
+    # path B only: F^n per thickness point and the local stresses (s11, s22, s12, t13, t23)
+    sp_F: np.ndarray | None = None
+    sp_stress: np.ndarray | None = None
 
 
 def initial_state(model: ShellModel, velocity=None) -> ShellState:
     n = model.n_nodes
     v = np.zeros((n, 3)) if velocity is None else np.array(velocity, dtype=float)
-    return ShellState(x=model.X.copy(), v=v, d=model.N.copy(), omega=np.zeros((n, 3)))
+    state = ShellState(x=model.X.copy(), v=v, d=model.N.copy(), omega=np.zeros((n, 3)))
+    if model.constitutive == "corotational":
+        ns, ng = model.n_stress_points, model.zeta.shape[0]
+        state.sp_F = np.ascontiguousarray(np.broadcast_to(np.eye(3), (ns, ng, 3, 3)))  # G J0^-1 = I at rest
+        state.sp_stress = np.zeros((ns, ng, 5))
+    return state
 
 
 @dataclass
@@ -154,9 +168,20 @@ class ShellForces:
     T: np.ndarray = field(repr=False, default=None)
 
 
-def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray) -> ShellForces:
+def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: ShellState | None = None) -> ShellForces:
+    """Internal forces at (x, d). Path B advances ``state``'s stresses to (x, d) (call once per step)
+    and reports no strain energy (NaN): for an incremental law it is the accumulated work."""
     ns, nn = model.n_stress_points, model.n_nodes
-    N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
+    N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.full(ns, np.nan)
+    if model.constitutive == "corotational":
+        corotational_resultants(
+            model.indptr, model.nodes, model.phi, model.dphi, x, d, model.J0_inverse, model.zeta,
+            model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
+            model.kappa, state.sp_F, state.sp_stress, N, M, T,
+        )
+        f, h = np.empty((nn, 3)), np.empty((nn, 3))
+        nodal_internal_forces(*model.transposed, model.phi, model.dphi, N, M, T, f, h)
+        return ShellForces(f, h, np.cross(d, h), float("nan"), N, M, T)
     stress_point_resultants(
         model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
         model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
@@ -212,7 +237,7 @@ def _drift(x, v, d, omega, dt):
 
 def step(model: ShellModel, state: ShellState, dt: float, external_force=None, external_moment=None) -> ShellForces:
     """One leapfrog step of size ``dt`` (constant; the first call does a half kick from v^0)."""
-    forces = internal_forces(model, state.x, state.d)
+    forces = internal_forces(model, state.x, state.d, state)
     f = -forces.force if external_force is None else external_force - forces.force
     mu = -forces.moment if external_moment is None else external_moment - forces.moment
     kick = 0.5 * dt if state.step == 0 else dt
@@ -232,6 +257,7 @@ def kinetic_energy(model: ShellModel, v: np.ndarray, omega: np.ndarray) -> float
 def model_from_surface(
     surface, *, young: float, poisson: float, density: float, h_over_spacing: float = 1.3, order: int = 1,
     fixed=None, damping: float = 0.0, thickness_points: int = 2, thickness_rule: str = "gauss",
+    constitutive: str = "svk",
 ) -> ShellModel:
     """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
     supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta (the surface's largest spacing), built
@@ -248,7 +274,7 @@ def model_from_surface(
         surface.X, surface.N, surface.area, indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
         surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
-        thickness_points=thickness_points, thickness_rule=thickness_rule,
+        thickness_points=thickness_points, thickness_rule=thickness_rule, constitutive=constitutive,
     )
 
 
