@@ -39,6 +39,7 @@ def test_small_stretch_matches_st_venant_kirchhoff():
     in_plane = surface.weight > 0
     assert np.allclose(forces_b.N[in_plane, 0, 0], forces_a.N[in_plane, 0, 0], rtol=5 * eps)
     assert np.allclose(forces_b.force, forces_a.force, rtol=0, atol=5 * eps * np.abs(forces_a.force).max())
+    assert forces_b.strain_energy == pytest.approx(forces_a.strain_energy, rel=5 * eps)  # accumulated work
 
 
 def test_rigid_rotation_of_a_stressed_plate_is_objective():
@@ -86,3 +87,34 @@ def test_plate_vibrates_at_the_same_frequency_as_with_path_a():
     sign = np.sign(deflection)
     crossings = np.asarray(times)[1:][sign[1:] * sign[:-1] < 0]
     assert 0.5 / np.diff(crossings).mean() == pytest.approx(first_frequency(), rel=0.03)
+
+
+def test_free_vibration_conserves_energy_with_path_b():
+    """Kinetic energy + accumulated stress work stays within 0.5 % over 10 periods (12 x 12 cells)."""
+    from test_dynamics import SIDE, THICKNESS, first_frequency
+
+    from sphfsi.shell.dynamics import kinetic_energy, stable_time_step, step
+
+    surface = rectangular_plate(SIDE, SIDE, 12, 12, THICKNESS)
+    X = surface.X
+    edge = (np.abs(X[:, 0]) < 1e-9) | (np.abs(X[:, 0] - SIDE) < 1e-9) | (np.abs(X[:, 1]) < 1e-9) | (
+        np.abs(X[:, 1] - SIDE) < 1e-9
+    )
+    fixed = np.zeros((len(X), 6), dtype=bool)
+    fixed[edge, 2] = True
+    fixed[:, :2] = True
+    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed,
+                               constitutive="corotational")
+    v = np.zeros((len(X), 3))
+    v[:, 2] = 1e-3 * np.sin(np.pi * X[:, 0] / SIDE) * np.sin(np.pi * X[:, 1] / SIDE)
+    state = initial_state(model, v)
+    dt = stable_time_step(model)
+    energies = []
+    while state.time < 10 / first_frequency():
+        v_before, w_before = state.v.copy(), state.omega.copy()
+        forces = step(model, state, dt)
+        if state.step > 1:
+            energies.append(kinetic_energy(model, 0.5 * (v_before + state.v), 0.5 * (w_before + state.omega))
+                            + forces.strain_energy)
+    energies = np.asarray(energies)
+    assert (energies.max() - energies.min()) / energies.mean() < 0.005

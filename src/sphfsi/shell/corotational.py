@@ -78,10 +78,12 @@ def _inverse(A, out):
 @njit(parallel=True, cache=True)
 def corotational_resultants(
     indptr, nodes, phi, dphi, x, d, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
-    young, poisson, kappa, F_state, stress, N_out, M_out, T_out,
+    young, poisson, kappa, F_state, stress, energy, N_out, M_out, T_out,
 ):
     """Advance the stress state to the configuration (x, d) and write the resultants, as
-    :func:`sphfsi.shell.internal_forces.stress_point_resultants` does for path A."""
+    :func:`sphfsi.shell.internal_forces.stress_point_resultants` does for path A. ``energy`` (Ns,)
+    accumulates the stress work (J): the trapezoidal rule sum of (sigma^n + sigma^{n+1}) / 2 : de over
+    the thickness and area weights, the strain energy of an elastic history."""
     n_sp = indptr.shape[0] - 1
     c = young / (1.0 - poisson * poisson)
     shear = kappa * young / (2.0 * (1.0 + poisson))
@@ -127,11 +129,15 @@ def corotational_resultants(
                 _matmul(A, R, B)
                 _matmul_transposed_left(R, B, A)  # de in the new frame
                 sig = stress[s, q]
+                work_in = sig[0] * A[0, 0] + sig[1] * A[1, 1] + 2.0 * sig[2] * A[0, 1]
+                work_shear = 2.0 * (sig[3] * A[0, 2] + sig[4] * A[1, 2])
                 sig[0] += c * (A[0, 0] + poisson * A[1, 1])
                 sig[1] += c * (A[1, 1] + poisson * A[0, 0])
                 sig[2] += c * (1.0 - poisson) * A[0, 1]
                 sig[3] += shear * 2.0 * A[0, 2]
                 sig[4] += shear * 2.0 * A[1, 2]
+                work_in = 0.5 * (work_in + sig[0] * A[0, 0] + sig[1] * A[1, 1] + 2.0 * sig[2] * A[0, 1])
+                work_shear = 0.5 * (work_shear + 2.0 * (sig[3] * A[0, 2] + sig[4] * A[1, 2]))
                 for r in range(3):
                     for k in range(3):
                         F_state[s, q, r, k] = F[r, k]
@@ -146,6 +152,7 @@ def corotational_resultants(
                 J = _inverse(F, Inv)
                 _matmul_transposed_right(S, Inv, B)  # sigma F^-T
                 _matmul_transposed_right(B, J0i, A)  # P J0^-T / J
+                energy[s] += thickness_weight[s, q] * J * (weight[s] * work_in + shear_weight[s] * work_shear)
                 w = thickness_weight[s, q] * J
                 for a in range(2):
                     for k in range(3):

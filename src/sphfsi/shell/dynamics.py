@@ -139,9 +139,10 @@ class ShellState:
     step: int = 0
     external_work: float = 0.0
     damping_work: float = 0.0
-    # path B only: F^n per thickness point and the local stresses (s11, s22, s12, t13, t23)
+    # path B only: F^n per thickness point, the local stresses (s11, s22, s12, t13, t23), the stress work
     sp_F: np.ndarray | None = None
     sp_stress: np.ndarray | None = None
+    sp_energy: np.ndarray | None = None
 
 
 def initial_state(model: ShellModel, velocity=None) -> ShellState:
@@ -152,6 +153,7 @@ def initial_state(model: ShellModel, velocity=None) -> ShellState:
         ns, ng = model.n_stress_points, model.zeta.shape[0]
         state.sp_F = np.ascontiguousarray(np.broadcast_to(np.eye(3), (ns, ng, 3, 3)))  # G J0^-1 = I at rest
         state.sp_stress = np.zeros((ns, ng, 5))
+        state.sp_energy = np.zeros(ns)
     return state
 
 
@@ -170,18 +172,18 @@ class ShellForces:
 
 def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: ShellState | None = None) -> ShellForces:
     """Internal forces at (x, d). Path B advances ``state``'s stresses to (x, d) (call once per step)
-    and reports no strain energy (NaN): for an incremental law it is the accumulated work."""
+    and reports as strain energy the stress work accumulated along the path."""
     ns, nn = model.n_stress_points, model.n_nodes
     N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.full(ns, np.nan)
     if model.constitutive == "corotational":
         corotational_resultants(
             model.indptr, model.nodes, model.phi, model.dphi, x, d, model.J0_inverse, model.zeta,
             model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
-            model.kappa, state.sp_F, state.sp_stress, N, M, T,
+            model.kappa, state.sp_F, state.sp_stress, state.sp_energy, N, M, T,
         )
         f, h = np.empty((nn, 3)), np.empty((nn, 3))
         nodal_internal_forces(*model.transposed, model.phi, model.dphi, N, M, T, f, h)
-        return ShellForces(f, h, np.cross(d, h), float("nan"), N, M, T)
+        return ShellForces(f, h, np.cross(d, h), float(np.sum(state.sp_energy)), N, M, T)
     stress_point_resultants(
         model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
         model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
