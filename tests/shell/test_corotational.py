@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from test_dynamics import energy_spread, first_frequency, measured_frequency, simply_supported_plate
+
 from sphfsi.shell.dynamics import initial_state, internal_forces, model_from_surface
 from sphfsi.shell.geometry import rectangular_plate
 
@@ -60,61 +62,10 @@ def test_rigid_rotation_of_a_stressed_plate_is_objective():
 
 def test_plate_vibrates_at_the_same_frequency_as_with_path_a():
     """Simply supported square plate, 20 x 20 cells: within 3 % of f_11 = 49.2 Hz (see test_dynamics)."""
-    from test_dynamics import SIDE, THICKNESS, first_frequency
-
-    from sphfsi.shell.dynamics import stable_time_step, step
-
-    surface = rectangular_plate(SIDE, SIDE, 20, 20, THICKNESS)
-    X = surface.X
-    edge = (np.abs(X[:, 0]) < 1e-9) | (np.abs(X[:, 0] - SIDE) < 1e-9) | (np.abs(X[:, 1]) < 1e-9) | (
-        np.abs(X[:, 1] - SIDE) < 1e-9
-    )
-    fixed = np.zeros((len(X), 6), dtype=bool)
-    fixed[edge, 2] = True
-    fixed[:, :2] = True
-    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed,
-                               constitutive="corotational")
-    v = np.zeros((len(X), 3))
-    v[:, 2] = 1e-3 * np.sin(np.pi * X[:, 0] / SIDE) * np.sin(np.pi * X[:, 1] / SIDE)
-    state = initial_state(model, v)
-    centre = np.argmin(np.linalg.norm(X[:, :2] - 0.5 * SIDE, axis=1))
-    dt = stable_time_step(model)
-    times, deflection = [], []
-    while state.time < 2.6 / first_frequency():
-        step(model, state, dt)
-        times.append(state.time)
-        deflection.append(state.x[centre, 2])
-    sign = np.sign(deflection)
-    crossings = np.asarray(times)[1:][sign[1:] * sign[:-1] < 0]
-    assert 0.5 / np.diff(crossings).mean() == pytest.approx(first_frequency(), rel=0.03)
+    plate = simply_supported_plate(20, constitutive="corotational")
+    assert measured_frequency(*plate) == pytest.approx(first_frequency(), rel=0.03)
 
 
 def test_free_vibration_conserves_energy_with_path_b():
     """Kinetic energy + accumulated stress work stays within 0.5 % over 10 periods (12 x 12 cells)."""
-    from test_dynamics import SIDE, THICKNESS, first_frequency
-
-    from sphfsi.shell.dynamics import kinetic_energy, stable_time_step, step
-
-    surface = rectangular_plate(SIDE, SIDE, 12, 12, THICKNESS)
-    X = surface.X
-    edge = (np.abs(X[:, 0]) < 1e-9) | (np.abs(X[:, 0] - SIDE) < 1e-9) | (np.abs(X[:, 1]) < 1e-9) | (
-        np.abs(X[:, 1] - SIDE) < 1e-9
-    )
-    fixed = np.zeros((len(X), 6), dtype=bool)
-    fixed[edge, 2] = True
-    fixed[:, :2] = True
-    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed,
-                               constitutive="corotational")
-    v = np.zeros((len(X), 3))
-    v[:, 2] = 1e-3 * np.sin(np.pi * X[:, 0] / SIDE) * np.sin(np.pi * X[:, 1] / SIDE)
-    state = initial_state(model, v)
-    dt = stable_time_step(model)
-    energies = []
-    while state.time < 10 / first_frequency():
-        v_before, w_before = state.v.copy(), state.omega.copy()
-        forces = step(model, state, dt)
-        if state.step > 1:
-            energies.append(kinetic_energy(model, 0.5 * (v_before + state.v), 0.5 * (w_before + state.omega))
-                            + forces.strain_energy)
-    energies = np.asarray(energies)
-    assert (energies.max() - energies.min()) / energies.mean() < 0.005
+    assert energy_spread(*simply_supported_plate(12, constitutive="corotational")) < 0.005

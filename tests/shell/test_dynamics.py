@@ -26,8 +26,9 @@ def first_frequency() -> float:
     return 0.5 * np.pi * (2 / SIDE**2) * np.sqrt(D / (DENSITY * THICKNESS))
 
 
-def simply_supported_plate(cells: int):
-    """The default discretisation: 2x2 + centre stress points with shear blend, linear MLS, h = 1.3 dx."""
+def simply_supported_plate(cells: int, constitutive: str = "svk"):
+    """The default discretisation: 2x2 + centre stress points with shear blend, linear MLS, h = 1.3 dx;
+    an initial velocity in the shape of the first mode."""
     surface = rectangular_plate(SIDE, SIDE, cells, cells, THICKNESS)
     X = surface.X
     on_edge = (np.abs(X[:, 0]) < 1e-9) | (np.abs(X[:, 0] - SIDE) < 1e-9) | (np.abs(X[:, 1]) < 1e-9) | (
@@ -36,16 +37,16 @@ def simply_supported_plate(cells: int):
     fixed = np.zeros((len(X), 6), dtype=bool)
     fixed[on_edge, 2] = True  # deflection held on the edges, rotations free
     fixed[:, :2] = True  # in-plane motion does not couple with small deflections
-    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed)
+    model = model_from_surface(
+        surface, young=YOUNG, poisson=POISSON, density=DENSITY, fixed=fixed, constitutive=constitutive
+    )
     v = np.zeros((len(X), 3))
     v[:, 2] = 1e-3 * np.sin(np.pi * X[:, 0] / SIDE) * np.sin(np.pi * X[:, 1] / SIDE)
     return model, initial_state(model, v)
 
 
-def test_simply_supported_plate_first_frequency():
-    """Within 3 % of 49.2 Hz (20 x 20 cells), from the zero crossings of the centre deflection."""
-    model, state = simply_supported_plate(20)
-    assert first_frequency() == pytest.approx(49.2, abs=0.05)
+def measured_frequency(model, state) -> float:
+    """From the zero crossings of the centre deflection over 2.6 expected periods (Hz)."""
     centre = np.argmin(np.linalg.norm(model.X[:, :2] - 0.5 * SIDE, axis=1))
     dt = stable_time_step(model)
     times, deflection = [], []
@@ -56,16 +57,14 @@ def test_simply_supported_plate_first_frequency():
     sign = np.sign(deflection)
     crossings = np.asarray(times)[1:][sign[1:] * sign[:-1] < 0]
     assert len(crossings) >= 4
-    frequency = 0.5 / np.diff(crossings).mean()
-    assert frequency == pytest.approx(first_frequency(), rel=0.03)
+    return 0.5 / np.diff(crossings).mean()
 
 
-def test_free_vibration_conserves_energy_over_ten_periods():
-    """Kinetic + strain energy at synchronised times stays within 0.5 % over 10 periods (no damping)."""
-    model, state = simply_supported_plate(12)
+def energy_spread(model, state, periods: float = 10.0) -> float:
+    """(max - min) / mean of kinetic + strain energy at synchronised times (no damping)."""
     dt = stable_time_step(model)
     energies = []
-    while state.time < 10 / first_frequency():
+    while state.time < periods / first_frequency():
         v_before, w_before = state.v.copy(), state.omega.copy()
         forces = step(model, state, dt)
         if state.step > 1:  # v^n = (v^{n-1/2} + v^{n+1/2}) / 2 goes with the strain energy at x^n
@@ -73,7 +72,18 @@ def test_free_vibration_conserves_energy_over_ten_periods():
                             + forces.strain_energy)
     energies = np.asarray(energies)
     assert energies.mean() > 0
-    assert (energies.max() - energies.min()) / energies.mean() < 0.005
+    return (energies.max() - energies.min()) / energies.mean()
+
+
+def test_simply_supported_plate_first_frequency():
+    """Within 3 % of 49.2 Hz (20 x 20 cells)."""
+    assert first_frequency() == pytest.approx(49.2, abs=0.05)
+    assert measured_frequency(*simply_supported_plate(20)) == pytest.approx(first_frequency(), rel=0.03)
+
+
+def test_free_vibration_conserves_energy_over_ten_periods():
+    """Within 0.5 % over 10 periods (12 x 12 cells)."""
+    assert energy_spread(*simply_supported_plate(12)) < 0.005
 
 
 @settings(max_examples=30, deadline=None)
