@@ -98,7 +98,6 @@ class Workspace:
     moving_walls: bool
     neighbours: NeighbourList | None = None
     dt_next: float = 0.0
-    power_viscous: float = 0.0
     power_walls: float = 0.0
     timings: dict = field(default_factory=dict)
 
@@ -167,7 +166,6 @@ def compute_forces(state: State, params: FluidParameters, ws: Workspace, end_tim
     if 0.0 < remaining < dt * (1.0 + 1e-9):
         dt = remaining
     ws.dt_next = dt
-    ws.power_viscous = _power(ws.accel_viscous, ps.v, ws.accel, 0.5 * state.dt_previous, ps.m, ps.kind)
     ws.power_walls = 0.0
     if ws.moving_walls:
         wall_particle_forces(
@@ -210,7 +208,10 @@ def energy_now(state: State, params: FluidParameters, ws: Workspace) -> dict[str
         ps.x, v, ps.rho, ps.m, ps.rho0, ps.c0, ps.kind, params.gravity, params.background_pressure
     )
     half = 0.5 * state.dt_previous
-    dissipated = state.dissipated - ws.power_viscous * half
+    # the viscous power at v^n is needed only here, so it is not computed on the steps nobody samples
+    fluid = ws.fluid_mask
+    power_viscous = float(np.sum(ps.m[fluid] * np.einsum("ij,ij->i", ws.accel_viscous[fluid], v[fluid])))
+    dissipated = state.dissipated - power_viscous * half
     wall_work = state.wall_work + ws.power_walls * half
     return {
         "kinetic": kinetic,
@@ -220,20 +221,6 @@ def energy_now(state: State, params: FluidParameters, ws: Workspace) -> dict[str
         "wall_work": wall_work,
         "total": kinetic + internal + potential + dissipated - wall_work,
     }
-
-
-@njit(cache=True)
-def _power(accel_viscous, v, accel, half_dt, m, kind):
-    """sum_i m_i a_visc_i . v^n_i over the fluid, with v^n = v^{n-1/2} + half_dt a^n."""
-    total = 0.0
-    for i in range(v.shape[0]):
-        if kind[i] != FLUID:
-            continue
-        dot = 0.0
-        for k in range(v.shape[1]):
-            dot += accel_viscous[i, k] * (v[i, k] + half_dt * accel[i, k])
-        total += m[i] * dot
-    return total
 
 
 @njit(cache=True)

@@ -56,5 +56,6 @@ def test_mass_is_conserved_exactly_and_no_particle_leaves(hydrostatic_run):
 
 
 def test_energy_budget_closes(hydrostatic_run):
+    """Water at rest exchanges almost no energy: the budget holds to 1e-6 (measured 1e-7)."""
     _, summary = hydrostatic_run
-    assert summary["energy"]["max_relative_error"] < 1e-3
+    assert summary["energy"]["max_relative_error"] < 1e-6

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from flat_plate import KAPPA, POISSON, YOUNG, Plate
 
-RESULTANT_TOLERANCE = 1e-3
+RESULTANT_TOLERANCE = 1e-9  # measured 2e-13: the SP quadrature sums the MLS derivatives exactly here
 
 
 @pytest.fixture(scope="module")

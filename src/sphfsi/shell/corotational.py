@@ -33,6 +33,7 @@ from .internal_forces import (
     _matmul_transposed_right,
     _renormalise,
     _tangents,
+    zero_resultants,
 )
 
 
@@ -102,12 +103,7 @@ def corotational_resultants(
         S = np.empty((3, 3))
         Inv = np.empty((3, 3))
         for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
-            for a in range(2):
-                for k in range(3):
-                    N_out[s, a, k] = 0.0
-                    M_out[s, a, k] = 0.0
-            for k in range(3):
-                T_out[s, k] = 0.0
+            zero_resultants(s, N_out, M_out, T_out)
             if not active[s]:
                 continue
             _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)

@@ -108,6 +108,17 @@ BLOCK = 64  # stress points per scratch allocation: small matrices are reused in
 
 
 @njit(inline="always", cache=True)
+def zero_resultants(s, N, M, T):
+    """Resultants of stress point s set to zero (an inactive point carries no internal force)."""
+    for a in range(2):
+        for c in range(3):
+            N[s, a, c] = 0.0
+            M[s, a, c] = 0.0
+    for c in range(3):
+        T[s, c] = 0.0
+
+
+@njit(inline="always", cache=True)
 def _matmul(A, B, out):
     for r in range(3):
         for c in range(3):
@@ -154,12 +165,7 @@ def stress_point_resultants(
         unit_dd = np.empty((2, 3))
         unit_ds = np.empty(3)
         for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
-            for a in range(2):
-                for c in range(3):
-                    N_out[s, a, c] = 0.0
-                    M_out[s, a, c] = 0.0
-            for c in range(3):
-                T_out[s, c] = 0.0
+            zero_resultants(s, N_out, M_out, T_out)
             energy_out[s] = 0.0
             if not active[s]:
                 continue
