@@ -5,11 +5,11 @@ sizes (a = 1.125 in and a = 2.25 in), surge front Z = x/a against T = t sqrt(2 g
 PySPH's db_exp_data.py. The comparison runs over 0.5 <= T <= 3, before the front reaches the far wall.
 """
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from reference import reference_case
 
 from sphfsi.case.loader import load_case
 from sphfsi.io.history import read_history
@@ -17,12 +17,10 @@ from sphfsi.run import run_case
 
 A = 0.146
 G = 9.81
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "data" / "reference.json"
 
 
 def martin_moyce_series():
-    data = json.loads(REFERENCE.read_text())
-    dam_break = next(c for c in data["cases"] if c["case_id"] == "1")
+    dam_break = reference_case("1")
     return [s for s in dam_break["reference_series"] if s["name"].startswith("Martin & Moyce 1952, n^2=2")]
 
 

@@ -5,21 +5,18 @@ Reference: the table "Sze 2004 3.1 cantilever end shear" of ../shared/data/refer
 against P/P_max). Each level by dynamic relaxation from the previous one (:mod:`strip_relaxation`).
 """
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pytest
+from reference import reference_case
 
 from strip_relaxation import tip_displacements
 
 LENGTH, WIDTH, THICKNESS, YOUNG, P_MAX = 10.0, 1.0, 0.1, 1.2e6, 4.0
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "reference.json"
 LEVELS = (0.25, 0.5, 1.0)
 
 
 def sze_table() -> dict[float, tuple[float, float]]:
-    shells = next(c for c in json.loads(DATA.read_text())["cases"] if c["case_id"] == "5")
+    shells = reference_case("5")
     series = next(s for s in shells["reference_series"] if s["name"].startswith("Sze 2004 3.1"))
     return {row[0]: (row[1], row[2]) for row in series["rows"]}
 

@@ -8,21 +8,18 @@ one period of the first mode, then held with near-critical damping), starting fr
 (:mod:`strip_relaxation`).
 """
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pytest
+from reference import reference_case
 
 from strip_relaxation import tip_displacements
 
 LENGTH, WIDTH, THICKNESS, YOUNG = 12.0, 1.0, 0.1, 1.2e6
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "reference.json"
 LEVELS = (0.25, 0.5, 0.75, 1.0)
 
 
 def sze_table() -> dict[float, tuple[float, float]]:
-    shells = next(c for c in json.loads(DATA.read_text())["cases"] if c["case_id"] == "5")
+    shells = reference_case("5")
     series = next(s for s in shells["reference_series"] if s["name"].startswith("Sze 2004 3.2"))
     columns = series["columns"]
     u, w = columns.index("-u_tip (exact)"), columns.index("w_tip (exact)")

@@ -7,21 +7,18 @@ nonlinear, and at the full load the deflection exceeds the thickness (the roof i
 so the load is scaled down by 100 and the deflection scaled back up: the linear response.
 """
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pytest
+from reference import reference_case
 
 from sphfsi.shell.dynamics import initial_state, model_from_surface, stable_time_step, step
 from sphfsi.shell.geometry import cylindrical_panel
 
 RADIUS, LENGTH, THICKNESS, YOUNG, WEIGHT = 25.0, 50.0, 0.25, 4.32e8, 90.0
-DATA = Path(__file__).resolve().parents[3] / "shared" / "data" / "reference.json"
 
 
 def reference_deflection() -> float:
-    shells = next(c for c in json.loads(DATA.read_text())["cases"] if c["case_id"] == "5")
+    shells = reference_case("5")
     return next(v["value"] for v in shells["reference_values"] if v["quantity"].startswith("Scordelis-Lo"))
 
 
