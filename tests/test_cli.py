@@ -43,7 +43,8 @@ def solver(monkeypatch):
 
     def check_case(case):
         calls.append({"case": case})
-        return {"particles": {"column": 100, "tank": 60}, "total_particles": 160, "stable_dt": 1.25e-5, "h": 0.013}
+        return {"particles": {"column": 100, "tank": 60}, "total_particles": 160, "shells": {}, "stable_dt": 1.25e-5,
+                "h": 0.013}
 
     module = types.ModuleType("sphfsi.run")
     module.run_case, module.check_case = run_case, check_case
@@ -111,7 +112,9 @@ def test_a_subprocess_reports_without_traceback(tmp_path):
 def test_cases_lists_the_builtins(capsys):
     assert main(["cases"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in lines] == ["dam-break-2d", "dam-break-3d", "hydrostatic-2d"]
+    assert [line.split()[0] for line in lines] == [
+        "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "hydrostatic-2d", "plate-vibration", "scordelis-lo-roof"
+    ]
     assert all(len(line.split()) > 1 for line in lines)
 
 

@@ -79,10 +79,12 @@ def _run(args) -> int:
     summary = run_case(case, out, restart=args.restart is not None, quiet=args.quiet)
     if not args.quiet:
         status = "done" if summary["completed"] else "interrupted, checkpoint written"
+        rates = [f"{summary['particle_steps_per_s']:.3g} particle-steps/s"] if summary.get("total_particles", 1) else []
+        if summary.get("node_steps_per_s"):
+            rates.append(f"{summary['node_steps_per_s']:.3g} shell node-steps/s")
         print(
             f"{case.name}: {status}: {summary['steps']} steps to t = {summary['end_time']:.6g} s "
-            f"in {summary['wall_time_s']:.1f} s ({summary['particle_steps_per_s']:.3g} particle-steps/s), "
-            f"results in {out}"
+            f"in {summary['wall_time_s']:.1f} s ({', '.join(rates)}), results in {out}"
         )
     if summary["completed"]:
         return 0
@@ -105,11 +107,20 @@ def _check(args) -> None:
 
     case = load_case(args.case, args.set)
     info = check_case(case)
-    print(f"case {case.name}: {case.dim}D, dx = {case.discretisation.dx:.6g} m, h = {info['h']:.6g} m")
-    width = max(len(name) for name in info["particles"])
-    for name, count in info["particles"].items():
-        print(f"  {name:<{width}}  {count:>10d} particles")
-    print(f"  {'total':<{width}}  {info['total_particles']:>10d} particles")
+    if case.has_particles:
+        print(f"case {case.name}: {case.dim}D, dx = {case.discretisation.dx:.6g} m, h = {info['h']:.6g} m")
+    else:
+        print(f"case {case.name}: {case.dim}D, shells only")
+    width = max((len(name) for name in [*info["particles"], *info["shells"], "total"]), default=5)
+    if case.has_particles:
+        for name, count in info["particles"].items():
+            print(f"  {name:<{width}}  {count:>10d} particles")
+        print(f"  {'total':<{width}}  {info['total_particles']:>10d} particles")
+    for name, shell in info["shells"].items():
+        print(
+            f"  {name:<{width}}  {shell['nodes']:>10d} nodes, {shell['stress_points']} stress points, "
+            f"stable step {shell['stable_dt']:.6g} s, rotary inertia scaled by {shell['rotary_inertia_scaling']:.3g}"
+        )
     print(f"stable time step {info['stable_dt']:.6g} s")
 
 

@@ -6,6 +6,7 @@
 * ``front``: the extreme fluid coordinate along an axis (largest for direction +, smallest for -),
   counting only particles whose height (last coordinate) is below ``height_max``, m.
 * ``wall_force``: the force the fluid exerts on one wall body (N), one column per component.
+* ``shell_displacement``: the displacement x - X of one shell node (m), one column per component.
 
 Probes only read the state (:mod:`sphfsi.solver` samples them at synchronised times).
 """
@@ -27,14 +28,18 @@ AXES = "xyz"
 @dataclass(frozen=True)
 class Probe:
     name: str
-    kind: str  # "pressure" | "front" | "wall_force"
+    kind: str  # "pressure" | "front" | "wall_force" | "shell_displacement"
     point: np.ndarray | None = None
     axis: int = 0
     direction: int = 1
     height_max: float = math.inf
     wall_body: int = -1
+    shell: int = -1  # index of the shell body
+    node: int = -1  # node of that shell
 
     def columns(self, dim: int) -> list[str]:
+        if self.kind == "shell_displacement":
+            return [f"{self.name}_{AXES[k]}" for k in range(3)]
         if self.kind == "wall_force":
             return [f"{self.name}_{AXES[k]}" for k in range(dim)]
         return [self.name]
@@ -86,3 +91,9 @@ def sample_probes(probes, x, p, m, rho, kind, body, h, wall_force) -> list[float
             on_wall = body == probe.wall_body
             values.extend(math.fsum(wall_force[on_wall, k]) for k in range(x.shape[1]))
     return values
+
+
+def shell_displacement(probe: Probe, shells) -> list[float]:
+    """x - X of the probe's shell node (m), three components."""
+    body = shells[probe.shell]
+    return [float(c) for c in body.state.x[probe.node] - body.model.X[probe.node]]

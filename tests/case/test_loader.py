@@ -2,6 +2,7 @@
 
 import tomllib
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -9,7 +10,9 @@ from hypothesis import strategies as st
 from sphfsi.case.loader import list_builtin_cases, load_case, parse_override, resolved_case_toml
 from sphfsi.errors import CaseError
 
-BUILTIN = ["dam-break-2d", "dam-break-3d", "hydrostatic-2d"]
+BUILTIN = [
+    "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "hydrostatic-2d", "plate-vibration", "scordelis-lo-roof"
+]
 
 MINIMAL = """
 [case]
@@ -55,6 +58,11 @@ def test_builtin_values():
     assert [p.point[1] for p in hydro.probes if p.kind == "pressure"] == [0.375, 0.25, 0.125]
     dam3 = load_case("dam-break-3d")
     assert dam3.dim == 3 and dam3.walls[1].min == (2.42, 0.3, 0.0)
+    roof = load_case("scordelis-lo-roof").shells[0]
+    assert roof.geometry.angle == pytest.approx(np.deg2rad(80.0), rel=1e-15)
+    assert roof.loads[0].value == (0.0, -0.9, 0.0)
+    roll = load_case("cantilever-roll-up").shells[0]
+    assert roll.loads[0].ramp[-1] == (98.4, 1.0) and roll.damping == 1.544
 
 
 def test_a_path_loads_and_the_name_defaults_to_its_stem(tmp_path):
@@ -151,7 +159,10 @@ def test_resolved_toml_round_trip(name, tmp_path):
     text = resolved_case_toml(case)
     raw = tomllib.loads(text)
     # Everything is resolved: SI numbers only, the dependent defaults written out.
-    assert isinstance(raw["discretisation"]["dx"], float)
+    if "shells" in raw:
+        assert all(isinstance(shell["thickness"], float) and shell["name"] for shell in raw["shells"])
+    else:
+        assert isinstance(raw["discretisation"]["dx"], float)
     assert isinstance(raw["time"]["end"], float)
     assert "gravity" in raw["physics"] and "history_every" in raw["output"]
     assert all("layers" in wall for wall in raw["walls"])

@@ -181,7 +181,7 @@ BAD = [
     # choices
     (_set("fluid", "blocks", 0, "shape", "sphere"), "fluid.blocks[0].shape", "expected 'box' or 'cylinder'"),
     (_set("walls", 0, "slip", "sticky"), "walls[0].slip", "expected 'no-slip' or 'free-slip'"),
-    (_set("probes", 0, "kind", "speed"), "probes[0].kind", "expected 'pressure', 'front' or 'wall_force'"),
+    (_set("probes", 0, "kind", "speed"), "probes[0].kind", "expected 'pressure', 'front', 'wall_force' or 'shell_displacement'"),
     # vector lengths
     (_set("physics", {"gravity": [0, 0, -9.81]}), "physics.gravity", "expected 2 components (dimension 2), got 3"),
     (_set("fluid", "blocks", 0, "min", [0.0]), "fluid.blocks[0].min", "expected 2 components (dimension 2), got 1"),
@@ -200,7 +200,7 @@ BAD = [
     (_set("walls", 0, "shape", "box"), "walls[0].open", "not used by shape 'box'"),
     # sections that need content
     (_set("fluid", "blocks", []), "fluid.blocks", "at least one"),
-    (lambda raw: (raw.pop("fluid"), raw.pop("walls"), raw.pop("probes")), "case", "neither"),
+    (lambda raw: (raw.pop("fluid"), raw.pop("walls"), raw.pop("probes")), "case", "there is nothing to simulate"),
     # domain
     (_set("domain", {"min": [0, 0], "max": [0.05, 1]}), "fluid.blocks[0]", "lies outside the domain [0, 0] - [0.05, 1]"),
     (_set("domain", {"min": [0, 0], "max": [1, 1, 1]}), "domain.max", "expected 2 components"),

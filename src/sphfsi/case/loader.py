@@ -35,19 +35,20 @@ def list_builtin_cases() -> list[tuple[str, str]]:
     return sorted(cases)
 
 
-def _read_toml(source: str | Path) -> tuple[dict, str]:
-    """The raw table of ``source`` (a path or a built-in name) and the file's stem."""
+def _read_toml(source: str | Path) -> tuple[dict, str, Path]:
+    """The raw table of ``source`` (a path or a built-in name), the file's stem and its folder."""
     path = Path(source)
     if path.is_file():
-        label, stem, text = str(path), path.stem, path.read_bytes()
+        label, stem, text, folder = str(path), path.stem, path.read_bytes(), path.resolve().parent
     else:
         entry = _builtin_dir().joinpath(f"{source}.toml")
         # Only plain names are looked up among the built-ins, never paths into the package.
         if not re.fullmatch(r"[A-Za-z0-9_.-]+", str(source)) or not entry.is_file():
             raise CaseError("CASE", f"no case file or built-in case named {str(source)!r} (see `sphfsi cases`)")
         label, stem, text = f"built-in case {source}", str(source), entry.read_bytes()
+        folder = Path(str(_builtin_dir()))
     try:
-        return tomllib.loads(text.decode("utf-8")), stem
+        return tomllib.loads(text.decode("utf-8")), stem, folder
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
         raise CaseError("CASE", f"{label}: invalid TOML: {err}") from None
 
@@ -159,12 +160,24 @@ def load_case(source: str | Path, overrides: Sequence[str] = ()) -> Case:
     ``case.name`` defaults to the file stem. Raises :class:`CaseError` for a missing case, invalid TOML,
     a malformed override or any invalid value.
     """
-    raw, stem = _read_toml(source)
+    raw, stem, folder = _read_toml(source)
     for item in overrides:
         apply_override(raw, item)
     if isinstance(raw.get("case"), dict):
         raw["case"].setdefault("name", stem)
+    _resolve_mesh_files(raw, folder)
     return validate_case(raw)
+
+
+def _resolve_mesh_files(raw: dict, folder: Path) -> None:
+    """Mesh files of ``[[shells]]`` are named relative to the case file's folder; make them absolute."""
+    shells = raw.get("shells")
+    if not isinstance(shells, list):
+        return
+    for shell in shells:
+        geometry = shell.get("geometry") if isinstance(shell, dict) else None
+        if isinstance(geometry, dict) and geometry.get("kind") == "mesh" and isinstance(geometry.get("file"), str):
+            geometry["file"] = str(folder / Path(geometry["file"]).expanduser())
 
 
 def resolved_case_toml(case: Case) -> str:

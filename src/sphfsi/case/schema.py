@@ -18,78 +18,53 @@ import math
 import re
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, model_validator
-from pydantic_core import PydanticCustomError
+from pydantic import AfterValidator, Field, model_validator
 
-from sphfsi.case.units import to_si
+from sphfsi.case.fields import (
+    AXES,
+    AccelerationVector,
+    Axis,
+    Length,
+    LengthVector,
+    Name,
+    NonNegativeInt,
+    NonNegativeNumber,
+    NonNegativeTime,
+    PositiveDensity,
+    PositiveInt,
+    PositiveLength,
+    PositiveSpeed,
+    PositiveTime,
+    Pressure,
+    Section,
+    SpeedVector,
+    StrictBool,
+    invalid,
+    quantity,
+)
+from sphfsi.case.shell_schema import Shell, check_shells
 from sphfsi.errors import CaseError
-
-AXES = "xyz"
 GRAVITY = 9.81  # m/s^2, standard default along the last axis in 2D and 3D
 HISTORY_SAMPLES = 500  # default history interval is time.end / HISTORY_SAMPLES
-
-
-def _invalid(reason: str) -> PydanticCustomError:
-    # The reason goes through the context, not the template, so braces in user input are kept as is.
-    return PydanticCustomError("case", "{reason}", {"reason": reason})
-
-
-def _quantity(dimensionality: str) -> BeforeValidator:
-    def convert(value):
-        try:
-            return to_si(value, dimensionality, "")
-        except CaseError as err:
-            raise _invalid(err.reason) from None
-
-    return BeforeValidator(convert)
-
-
-Length = Annotated[float, _quantity("[length]")]
-PositiveLength = Annotated[float, _quantity("[length]"), Field(gt=0)]
-PositiveTime = Annotated[float, _quantity("[time]"), Field(gt=0)]
-NonNegativeTime = Annotated[float, _quantity("[time]"), Field(ge=0)]
-Speed = Annotated[float, _quantity("[length]/[time]")]
-PositiveSpeed = Annotated[float, _quantity("[length]/[time]"), Field(gt=0)]
-PositiveDensity = Annotated[float, _quantity("[mass]/[length]^3"), Field(gt=0)]
-Pressure = Annotated[float, _quantity("[mass]/[length]/[time]^2")]
-Acceleration = Annotated[float, _quantity("[length]/[time]^2")]
-NonNegativeNumber = Annotated[float, _quantity("[]"), Field(ge=0)]
-
-LengthVector = tuple[Length, ...]
-SpeedVector = tuple[Speed, ...]
-AccelerationVector = tuple[Acceleration, ...]
-
-# TOML has real integers and booleans; strictness keeps 2.0 or "yes" from passing as one.
-PositiveInt = Annotated[int, Field(strict=True, gt=0)]
-NonNegativeInt = Annotated[int, Field(strict=True, ge=0)]
-StrictBool = Annotated[bool, Field(strict=True)]
-Axis = Literal["x", "y", "z"]
 
 
 def _no_path_separator(name: str) -> str:
     # The case name becomes the default output folder.
     if "/" in name or "\\" in name:
-        raise _invalid(f"must not contain a path separator, got {name!r}")
+        raise invalid(f"must not contain a path separator, got {name!r}")
     return name
 
 
 def _probe_name(name: str) -> str:
     # Probe names become history.csv column headers next to time, step, dt and energy_*.
     if not re.fullmatch(r"[A-Za-z0-9_]+", name):
-        raise _invalid(f"must consist of letters, digits and '_', got {name!r}")
+        raise invalid(f"must consist of letters, digits and '_', got {name!r}")
     if name in ("time", "step", "dt") or name.startswith("energy_"):
-        raise _invalid(f"{name!r} is reserved for a history column of the solver")
+        raise invalid(f"{name!r} is reserved for a history column of the solver")
     return name
 
 
-Name = Annotated[str, Field(strict=True, min_length=1)]
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
-
-
-class CaseInfo(_Section):
+class CaseInfo(Section):
     """``[case]``: name (default: the file stem, filled by the loader), description, dimension 1-3."""
 
     name: Annotated[Name, AfterValidator(_no_path_separator)]
@@ -97,29 +72,29 @@ class CaseInfo(_Section):
     dimension: Annotated[int, Field(strict=True, ge=1, le=3)]
 
 
-class Time(_Section):
+class Time(Section):
     """``[time]``: end time (s), CFL number of the time step, optional cap on the number of steps."""
 
     end: PositiveTime
-    cfl: Annotated[float, _quantity("[]"), Field(gt=0, le=1)] = 0.25
+    cfl: Annotated[float, quantity("[]"), Field(gt=0, le=1)] = 0.25
     max_steps: PositiveInt | None = None
 
 
-class Discretisation(_Section):
+class Discretisation(Section):
     """``[discretisation]``: particle spacing dx (m), smoothing length h = h_over_dx * dx, reordering."""
 
     dx: PositiveLength
-    h_over_dx: Annotated[float, _quantity("[]"), Field(ge=1.0, le=3.0)] = 1.3
+    h_over_dx: Annotated[float, quantity("[]"), Field(ge=1.0, le=3.0)] = 1.3
     reorder_every: NonNegativeInt = 20
 
 
-class Physics(_Section):
+class Physics(Section):
     """``[physics]``: gravity (m/s^2); default 0 in 1D, -9.81 m/s^2 along the last axis in 2D and 3D."""
 
     gravity: AccelerationVector | None = None
 
 
-class FluidBlock(_Section):
+class FluidBlock(Section):
     """``[[fluid.blocks]]``: a box (``min``, ``max``) or, in 3D, a cylinder of fluid.
 
     A cylinder has its base disc centred at ``center``, ``radius`` and ``height`` (m) along ``axis``.
@@ -148,7 +123,7 @@ class FluidBlock(_Section):
         return tuple(lo), tuple(hi)
 
 
-class Fluid(_Section):
+class Fluid(Section):
     """``[fluid]``: weakly compressible fluid with linear equation of state and artificial viscosity.
 
     density rho0 (kg/m^3), sound_speed c0 (m/s), background_pressure (Pa), viscosity coefficients alpha
@@ -157,7 +132,7 @@ class Fluid(_Section):
 
     density: PositiveDensity = 1000.0
     sound_speed: PositiveSpeed = 1480.0
-    background_pressure: Annotated[float, _quantity("[mass]/[length]/[time]^2"), Field(ge=0)] = 0.0
+    background_pressure: Annotated[float, quantity("[mass]/[length]/[time]^2"), Field(ge=0)] = 0.0
     alpha: NonNegativeNumber = 0.05
     beta: NonNegativeNumber = 0.0
     pressure_min: Pressure | None = None
@@ -165,7 +140,7 @@ class Fluid(_Section):
     blocks: tuple[FluidBlock, ...] = ()
 
 
-class Wall(_Section):
+class Wall(Section):
     """``[[walls]]``: fixed (or uniformly moving) wall particles.
 
     ``box``: a solid block filling [min, max]. ``container``: ``layers`` of particles outside the inner
@@ -188,14 +163,14 @@ class Wall(_Section):
     velocity: SpeedVector | None = None
 
 
-class Domain(_Section):
+class Domain(Section):
     """``[domain]``: the simulation box [min, max] (m); particles leaving it are dropped by the solver."""
 
     min: LengthVector
     max: LengthVector
 
 
-class Output(_Section):
+class Output(Section):
     """``[output]``: ParaView frames, checkpoint interval (s; 0 = only at the end), history interval (s)."""
 
     frames: NonNegativeInt
@@ -203,42 +178,68 @@ class Output(_Section):
     history_every: PositiveTime | None = None
 
 
-class Probe(_Section):
+class Probe(Section):
     """``[[probes]]``: a quantity sampled into history.csv.
 
     ``pressure``: fluid pressure (Pa) at ``point``. ``front``: the largest (``direction`` "+") or
     smallest ("-") fluid coordinate along ``axis`` (m), counting only fluid particles whose coordinate
     along the last axis is below ``height_max`` if given. ``wall_force``: the force (N) the fluid exerts
-    on the wall named ``wall``.
+    on the wall named ``wall``. ``shell_displacement``: the displacement (m) of the node of the shell
+    named ``shell`` nearest to ``point`` in the reference configuration, one column per component.
     """
 
     name: Annotated[str, Field(strict=True), AfterValidator(_probe_name)]
-    kind: Literal["pressure", "front", "wall_force"]
+    kind: Literal["pressure", "front", "wall_force", "shell_displacement"]
     point: LengthVector | None = None
     axis: Axis | None = None
     direction: Literal["+", "-"] | None = None
     height_max: Length | None = None
     wall: Annotated[str, Field(strict=True)] | None = None
+    shell: Annotated[str, Field(strict=True)] | None = None
 
     def columns(self, dimension: int) -> tuple[str, ...]:
-        """The history.csv column names of this probe: NAME, or NAME_x, NAME_y[, NAME_z] for a force."""
-        if self.kind == "wall_force":
+        """The history.csv column names of this probe: NAME, or NAME_x, NAME_y[, NAME_z] for a vector."""
+        if self.kind in ("wall_force", "shell_displacement"):
             return tuple(f"{self.name}_{a}" for a in AXES[:dimension])
         return (self.name,)
 
 
-class Case(_Section):
+class Result(Section):
+    """``[[results]]``: a headline number (or list) written into summary.json under ``results``.
+
+    ``final``: the last value of the history column ``column``. ``at_times``: its values at ``times``
+    (s; linear interpolation between samples). ``dominant_frequency``: the frequency (Hz) of its
+    oscillation from ``start`` (s) on, from the mean period between upward crossings of its mean.
+    ``load_factor``: the ramp factor of the shell load ``load`` ("SHELL.LOAD") at ``times``. Values are
+    multiplied by ``scale``. ``reference`` (a number or a list like the value) and its ``source`` are
+    written beside the value, with the relative error.
+    """
+
+    name: Annotated[str, Field(strict=True), AfterValidator(_probe_name)]
+    kind: Literal["final", "at_times", "dominant_frequency", "load_factor"]
+    column: Annotated[str, Field(strict=True)] | None = None
+    load: Annotated[str, Field(strict=True)] | None = None
+    times: tuple[NonNegativeTime, ...] | None = None
+    start: NonNegativeTime = 0.0
+    scale: Annotated[float, quantity("[]")] = 1.0
+    reference: float | tuple[float, ...] | None = None
+    source: Annotated[str, Field(strict=True)] = ""
+
+
+class Case(Section):
     """A whole case file, validated, in SI units, with every default filled in."""
 
     case: CaseInfo
     time: Time
-    discretisation: Discretisation
+    discretisation: Discretisation | None = None
     physics: Physics = Field(default_factory=Physics)
     fluid: Fluid | None = None
     walls: tuple[Wall, ...] = ()
+    shells: tuple[Shell, ...] = ()
     domain: Domain | None = None
     output: Output
     probes: tuple[Probe, ...] = ()
+    results: tuple[Result, ...] = ()
 
     @property
     def name(self) -> str:
@@ -250,8 +251,13 @@ class Case(_Section):
 
     @property
     def h(self) -> float:
-        """Smoothing length, m."""
+        """Smoothing length of the fluid, m."""
         return self.discretisation.h_over_dx * self.discretisation.dx
+
+    @property
+    def has_particles(self) -> bool:
+        """Whether the case has fluid or wall particles (else it is shells only)."""
+        return bool(self.blocks or self.walls)
 
     @property
     def blocks(self) -> tuple[FluidBlock, ...]:
@@ -262,9 +268,11 @@ class Case(_Section):
     def _resolve(self) -> "Case":
         _check_bodies(self)
         _fill_defaults(self)
+        check_shells(self.shells, self.dim)
         _check_names(self)
         _check_domain(self)
         _check_probes(self)
+        _check_results(self)
         return self
 
 
@@ -335,6 +343,8 @@ def _check_open(key: str, wall: Wall, dim: int) -> None:
 
 def _check_bodies(case: Case) -> None:
     dim = case.dim
+    if case.shells and dim != 3:
+        raise CaseError("shells", f"shells need dimension 3, got {dim}")
     _check_length("physics.gravity", case.physics.gravity, dim)
     for i, block in enumerate(case.blocks):
         _check_shape(f"fluid.blocks[{i}]", block, dim)
@@ -343,8 +353,10 @@ def _check_bodies(case: Case) -> None:
         _check_open(f"walls[{i}]", wall, dim)
     if case.fluid is not None and not case.fluid.blocks:
         raise CaseError("fluid.blocks", "at least one [[fluid.blocks]] entry is needed when [fluid] is present")
-    if not case.blocks and not case.walls:
-        raise CaseError("case", "has neither [[fluid.blocks]] nor [[walls]]; there is nothing to simulate")
+    if not case.blocks and not case.walls and not case.shells:
+        raise CaseError("case", "has no [[fluid.blocks]], [[walls]] or [[shells]]; there is nothing to simulate")
+    if case.has_particles and case.discretisation is None:
+        raise CaseError("discretisation", "required: fluid and walls need the particle spacing dx")
 
 
 def _fill_defaults(case: Case) -> None:
@@ -353,7 +365,7 @@ def _fill_defaults(case: Case) -> None:
     if case.physics.gravity is None:
         case.physics.gravity = zero if dim == 1 else zero[:-1] + (-GRAVITY,)
     # A wall as thick as the kernel support 2h gives the fluid next to it a full neighbourhood.
-    layers = math.ceil(2.0 * case.discretisation.h_over_dx - 1e-9)
+    layers = math.ceil(2.0 * case.discretisation.h_over_dx - 1e-9) if case.discretisation is not None else 0
     for i, block in enumerate(case.blocks):
         block.name = block.name if block.name is not None else f"fluid{i}"
         block.velocity = block.velocity if block.velocity is not None else zero
@@ -376,6 +388,7 @@ def _check_names(case: Case) -> None:
     seen: dict[str, str] = {}
     keyed = [(f"fluid.blocks[{i}]", b.name) for i, b in enumerate(case.blocks)]
     keyed += [(f"walls[{i}]", w.name) for i, w in enumerate(case.walls)]
+    keyed += [(f"shells[{i}]", s.name) for i, s in enumerate(case.shells)]
     for key, name in keyed:
         if name in seen:
             raise CaseError(f"{key}.name", f"{name!r} is already the name of {seen[name]}")
@@ -398,6 +411,7 @@ _PROBE_FIELDS = {
     "pressure": (("point",), ()),
     "front": (("axis",), ("direction", "height_max")),
     "wall_force": (("wall",), ()),
+    "shell_displacement": (("shell", "point"), ()),
 }
 
 
@@ -408,7 +422,7 @@ def _check_probes(case: Case) -> None:
     for i, probe in enumerate(case.probes):
         key = f"probes[{i}]"
         required, optional = _PROBE_FIELDS[probe.kind]
-        for field in ("point", "axis", "direction", "height_max", "wall"):
+        for field in ("point", "axis", "direction", "height_max", "wall", "shell"):
             given = getattr(probe, field) is not None
             if field in required and not given:
                 raise CaseError(f"{key}.{field}", f"required for kind {probe.kind!r}")
@@ -420,6 +434,10 @@ def _check_probes(case: Case) -> None:
             raise CaseError(f"{key}.axis", f"{probe.axis!r} is not an axis in dimension {dim}")
         elif probe.kind == "wall_force" and probe.wall not in walls:
             raise CaseError(f"{key}.wall", f"no [[walls]] entry is named {probe.wall!r}")
+        elif probe.kind == "shell_displacement":
+            if probe.shell not in {s.name for s in case.shells}:
+                raise CaseError(f"{key}.shell", f"no [[shells]] entry is named {probe.shell!r}")
+            _check_length(f"{key}.point", probe.point, 3)
         for column in probe.columns(dim):
             if column in columns:
                 raise CaseError(f"{key}.name", f"history column {column!r} is written by {columns[column]} too")
@@ -434,3 +452,41 @@ def _check_point(key: str, point, case: Case) -> None:
     lo, hi = case.domain.min, case.domain.max
     if any(not lo[a] <= point[a] <= hi[a] for a in range(case.dim)):
         raise CaseError(key, f"{fmt_vector(point)} lies outside the domain {fmt_box(lo, hi)}")
+
+
+# kind -> (required fields, optional fields) among the kind-specific result fields
+_RESULT_FIELDS = {
+    "final": (("column",), ()),
+    "at_times": (("column", "times"), ()),
+    "dominant_frequency": (("column",), ("start",)),
+    "load_factor": (("load", "times"), ()),
+}
+
+
+def _check_results(case: Case) -> None:
+    columns = {c for probe in case.probes for c in probe.columns(case.dim)}
+    loads = {f"{s.name}.{load.name}" for s in case.shells for load in s.loads}
+    names = set()
+    for i, result in enumerate(case.results):
+        key = f"results[{i}]"
+        if result.name in names:
+            raise CaseError(f"{key}.name", f"{result.name!r} names another result too")
+        names.add(result.name)
+        required, optional = _RESULT_FIELDS[result.kind]
+        for field in ("column", "load", "times"):
+            given = getattr(result, field) is not None
+            if field in required and not given:
+                raise CaseError(f"{key}.{field}", f"required for kind {result.kind!r}")
+            if given and field not in required + optional:
+                raise CaseError(f"{key}.{field}", f"not used by kind {result.kind!r}")
+        if result.column is not None and result.column not in columns:
+            known = ", ".join(sorted(columns)) or "none"
+            raise CaseError(f"{key}.column", f"no probe writes a column {result.column!r} (probe columns: {known})")
+        if result.load is not None and result.load not in loads:
+            raise CaseError(f"{key}.load", f"no shell load is named {result.load!r} (expected SHELL.LOAD)")
+        listed = result.times is not None
+        if result.reference is not None and isinstance(result.reference, tuple) != listed:
+            shape = f"a list of {len(result.times)}" if listed else "a single number"
+            raise CaseError(f"{key}.reference", f"must be {shape}, like the value")
+        if listed and isinstance(result.reference, tuple) and len(result.reference) != len(result.times):
+            raise CaseError(f"{key}.reference", f"has {len(result.reference)} values for {len(result.times)} times")

@@ -22,6 +22,9 @@ _KINDS = {
     "[mass]/[length]^3": ("density", "1000 kg/m^3"),
     "[mass]/[length]/[time]^2": ("pressure", "210 GPa"),
     "[length]/[time]^2": ("acceleration", "9.81 m/s^2"),
+    "[mass]*[length]/[time]^2": ("force", "10 N"),
+    "[mass]*[length]^2/[time]^2": ("moment", "5 N*m"),
+    "1/[time]": ("rate", "2 1/s"),
     "[]": ("dimensionless number", "0.25"),
 }
 
@@ -65,7 +68,8 @@ def to_si(value, dimensionality: str, key: str) -> float:
     """``value`` (a number in SI units, or a string with units) as a float in SI base units.
 
     ``dimensionality`` is pint's notation for one of the kinds in ``_KINDS``: length, time, speed,
-    density, pressure, acceleration or ``"[]"`` for a pure number (e.g. ``"[length]/[time]"``).
+    density, pressure, acceleration, force, moment, rate or ``"[]"`` for a pure number (angles such as
+    ``"80 deg"`` are pure numbers and come back in radians) (e.g. ``"[length]/[time]"``).
     Raises :class:`CaseError` ``(key, "expected a speed such as '1480 m/s', got '3 kg'")`` for a value
     of the wrong dimension, an unparsable string, or a non-finite result.
     """

@@ -139,6 +139,7 @@ class ShellState:
     step: int = 0
     external_work: float = 0.0
     damping_work: float = 0.0
+    dt_previous: float = 0.0  # dt^{n-1/2} of the variable-step loop (:mod:`sphfsi.shell.stepping`)
     # path B only: F^n per thickness point, the local stresses (s11, s22, s12, t13, t23), the stress work
     sp_F: np.ndarray | None = None
     sp_stress: np.ndarray | None = None

@@ -1,0 +1,302 @@
+"""``[[shells]]``: SPH shells in a case file (geometry, material, supports, loads).
+
+A shell is a mid-surface built by one of the geometry builders of :mod:`sphfsi.shell.geometry`, a
+thickness, an elastic material and numerical options, plus supports and loads on node sets chosen
+geometrically: ``box = {min = [...], max = [...]}`` (the nodes inside), ``plane = {point = [...],
+normal = [...]}`` (the nodes within ``tolerance`` of the plane; default 1e-6 of the shell's size) or
+``nearest = [...]`` (the one node closest to the point). Vectors have three components (shells are 3D).
+
+Example::
+
+    [[shells]]
+    name = "plate"
+    thickness = "10 mm"
+    geometry = {kind = "plate", lx = "1 m", ly = "1 m", nx = 24, ny = 24}
+    material = {young = "210 GPa", poisson = 0.3, density = "7850 kg/m^3"}
+
+    [[shells.supports]]
+    kind = "simply_supported"
+    plane = {point = [0, 0, 0], normal = [1, 0, 0]}
+
+    [[shells.loads]]
+    kind = "pressure"
+    value = "100 Pa"
+    ramp = [[0, 1]]
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Union
+
+from pydantic import Field
+
+from sphfsi.case.fields import (
+    Instant,
+    LengthVector,
+    Name,
+    NonNegativeRate,
+    Number,
+    NumberVector,
+    PositiveDensity,
+    PositiveInt,
+    PositiveLength,
+    Section,
+    SpeedVector,
+    quantity,
+)
+from sphfsi.case.units import to_si
+from sphfsi.errors import CaseError
+
+Angle = Annotated[float, quantity("[]"), Field(gt=0)]  # radians; "80 deg" is converted
+NonNegativeAngle = Annotated[float, quantity("[]"), Field(ge=0)]
+Young = Annotated[float, quantity("[mass]/[length]/[time]^2"), Field(gt=0)]
+Poisson = Annotated[float, quantity("[]"), Field(gt=-1.0, lt=0.5)]
+DIRECTIONS = ("x", "y", "z")
+
+
+class Plate(Section):
+    """Flat plate [x0, x0 + lx] x [y0, y0 + ly] at z0 (``origin``), nx x ny cells, normal +z."""
+
+    kind: Literal["plate"]
+    lx: PositiveLength
+    ly: PositiveLength
+    nx: PositiveInt
+    ny: PositiveInt
+    origin: LengthVector = (0.0, 0.0, 0.0)
+
+
+class CylindricalPanel(Section):
+    """Panel of a cylinder: ``radius``, ``length`` along ``axis`` from ``base``, opening ``angle``
+    centred on ``direction``, n_theta x n_z cells, normals outward."""
+
+    kind: Literal["cylindrical_panel"]
+    radius: PositiveLength
+    length: PositiveLength
+    angle: Angle
+    n_theta: PositiveInt
+    n_z: PositiveInt
+    base: LengthVector = (0.0, 0.0, 0.0)
+    axis: NumberVector = (0.0, 0.0, 1.0)
+    direction: NumberVector = (1.0, 0.0, 0.0)
+
+
+class Cylinder(Section):
+    """Closed-around cylinder: ``radius``, ``length`` along ``axis`` from ``base``, n_theta nodes per
+    ring, n_z cells along; ``caps`` "none", "bottom" or "both"."""
+
+    kind: Literal["cylinder"]
+    radius: PositiveLength
+    length: PositiveLength
+    n_theta: PositiveInt
+    n_z: PositiveInt
+    caps: Literal["none", "bottom", "both"] = "none"
+    base: LengthVector = (0.0, 0.0, 0.0)
+    axis: NumberVector = (0.0, 0.0, 1.0)
+
+
+class Hemisphere(Section):
+    """Open hemisphere of ``radius`` about ``centre``, pole along ``axis``; n_theta nodes per ring,
+    n_phi rings from the rim to the pole (or to a hole of polar half-angle ``hole_angle``)."""
+
+    kind: Literal["hemisphere"]
+    radius: PositiveLength
+    n_theta: PositiveInt
+    n_phi: PositiveInt
+    centre: LengthVector = (0.0, 0.0, 0.0)
+    axis: NumberVector = (0.0, 0.0, 1.0)
+    hole_angle: NonNegativeAngle = 0.0
+
+
+class Mesh(Section):
+    """A triangulated surface read by meshio (STL, OBJ, Gmsh .msh, ...); ``file`` relative to the case
+    file's folder, coordinates in units of ``scale`` m (0.001 for a mesh in mm)."""
+
+    kind: Literal["mesh"]
+    file: Annotated[str, Field(strict=True, min_length=1)]
+    scale: Annotated[float, quantity("[]"), Field(gt=0)] = 1.0
+
+
+Geometry = Annotated[Union[Plate, CylindricalPanel, Cylinder, Hemisphere, Mesh], Field(discriminator="kind")]
+
+
+class Material(Section):
+    """Isotropic elastic material: Young's modulus (Pa), Poisson's ratio in (-1, 0.5), density (kg/m^3)."""
+
+    young: Young
+    poisson: Poisson
+    density: PositiveDensity
+
+
+class Box(Section):
+    min: LengthVector
+    max: LengthVector
+
+
+class Plane(Section):
+    point: LengthVector
+    normal: NumberVector
+    tolerance: PositiveLength | None = None
+
+
+class _Selection(Section):
+    """Exactly one of ``box``, ``plane`` or ``nearest`` picks the nodes (checked with the case)."""
+
+    box: Box | None = None
+    plane: Plane | None = None
+    nearest: LengthVector | None = None
+
+
+class Support(_Selection):
+    """``[[shells.supports]]``: ``clamped`` (all six dofs), ``simply_supported`` (the translations
+    along ``axes``, default all three), ``symmetry`` (on a ``plane`` with an axis-aligned normal: the
+    normal translation and the two in-plane rotations), ``fixed`` (the listed ``dofs`` among ux, uy, uz,
+    rx, ry, rz) or ``velocity`` (the translations moved at the prescribed ``velocity``, m/s).
+
+    MLS shape functions do not interpolate the nodal values: a condition on a single row of nodes holds
+    only approximately. That is fine for clamps and supports, but a prescribed velocity on one row
+    drives the surface only partly (about half of it in a one-dimensional impact); give it a band of
+    nodes as wide as the MLS support (2 h_s, 2.6 node spacings by default)."""
+
+    kind: Literal["clamped", "simply_supported", "symmetry", "fixed", "velocity"]
+    axes: tuple[Literal["x", "y", "z"], ...] | None = None
+    dofs: tuple[Literal["ux", "uy", "uz", "rx", "ry", "rz"], ...] | None = None
+    velocity: SpeedVector | None = None
+
+
+class Load(_Selection):
+    """``[[shells.loads]]``: ``force`` (N, total over the nodes, shared by tributary area), ``moment``
+    (N m, total), ``pressure`` (Pa, along the current normal) or ``traction`` (Pa vector, per unit
+    area, fixed direction), on the selected nodes (pressure and traction: the whole shell when no
+    selection is given), times the ramp: pairs [t (s), factor], linear in between, held after the
+    last; without ``ramp`` the load is constant."""
+
+    name: Name | None = None
+    kind: Literal["force", "moment", "pressure", "traction"]
+    value: float | str | tuple[float | str, ...]  # converted by kind in check_shells
+    ramp: tuple[tuple[Instant, Number], ...] = ()
+
+
+class Shell(Section):
+    """``[[shells]]``: one shell body.
+
+    ``constitutive``: "corotational" (incremental Almansi strains and Cauchy stresses in the current
+    local frame, the paper's law; the default) or "svk" (total St Venant-Kirchhoff). ``mls_order`` 1
+    (linear, default) or 2 (quadratic: curved shells in bending lock less). ``h_over_spacing``: MLS
+    smoothing length over the node spacing. ``thickness_points``: integration points through the
+    thickness (Gauss or Gauss-Lobatto). ``damping`` (1/s): mass-proportional, for quasi-static runs by
+    dynamic relaxation. ``velocity``: initial velocity (m/s) of every node.
+    """
+
+    name: Name | None = None
+    thickness: PositiveLength
+    geometry: Geometry
+    material: Material
+    constitutive: Literal["corotational", "svk"] = "corotational"
+    mls_order: Literal[1, 2] = 1
+    h_over_spacing: Annotated[float, quantity("[]"), Field(ge=1.0, le=3.0)] = 1.3
+    thickness_points: Annotated[int, Field(strict=True, ge=1, le=10)] = 2
+    thickness_rule: Literal["gauss", "lobatto"] = "gauss"
+    damping: NonNegativeRate = 0.0
+    velocity: SpeedVector | None = None
+    supports: tuple[Support, ...] = ()
+    loads: tuple[Load, ...] = ()
+
+
+# ---- checks across fields, run with the whole case (sphfsi.case.schema.Case) ---------------------
+
+_VECTOR_FIELDS = ("origin", "base", "axis", "direction", "centre")
+_LOAD_UNITS = {  # kind -> (pint dimensionality, vector?)
+    "force": ("[mass]*[length]/[time]^2", True),
+    "moment": ("[mass]*[length]^2/[time]^2", True),
+    "pressure": ("[mass]/[length]/[time]^2", False),
+    "traction": ("[mass]/[length]/[time]^2", True),
+}
+
+
+def _three(key: str, vector) -> None:
+    if vector is not None and len(vector) != 3:
+        raise CaseError(key, f"expected 3 components (shells are 3D), got {len(vector)}")
+
+
+def _nonzero(key: str, vector) -> None:
+    if not any(c != 0.0 for c in vector):
+        raise CaseError(key, "must not be the zero vector")
+
+
+def _check_selection(key: str, item, required: bool) -> None:
+    given = [name for name in ("box", "plane", "nearest") if getattr(item, name) is not None]
+    if len(given) > 1:
+        raise CaseError(key, f"selects nodes by {' and '.join(given)}; give exactly one of box, plane, nearest")
+    if required and not given:
+        raise CaseError(key, "needs a node selection: box, plane or nearest")
+    if item.box is not None:
+        _three(f"{key}.box.min", item.box.min)
+        _three(f"{key}.box.max", item.box.max)
+        if any(hi < lo for lo, hi in zip(item.box.min, item.box.max)):
+            raise CaseError(f"{key}.box.max", "must not be below min on any axis")
+    if item.plane is not None:
+        _three(f"{key}.plane.point", item.plane.point)
+        _three(f"{key}.plane.normal", item.plane.normal)
+        _nonzero(f"{key}.plane.normal", item.plane.normal)
+    _three(f"{key}.nearest", item.nearest)
+
+
+def _check_support(key: str, support: Support) -> None:
+    _check_selection(key, support, required=True)
+    needs = {"simply_supported": (), "fixed": ("dofs",), "velocity": ("velocity",)}.get(support.kind, ())
+    allowed = {"simply_supported": ("axes",), "fixed": ("dofs",), "velocity": ("velocity",)}.get(support.kind, ())
+    for name in ("axes", "dofs", "velocity"):
+        given = getattr(support, name) is not None
+        if name in needs and not given:
+            raise CaseError(f"{key}.{name}", f"required for kind {support.kind!r}")
+        if given and name not in allowed:
+            raise CaseError(f"{key}.{name}", f"not used by kind {support.kind!r}")
+    _three(f"{key}.velocity", support.velocity)
+    if support.kind == "symmetry":
+        if support.plane is None:
+            raise CaseError(f"{key}.plane", "a symmetry support is selected by its plane")
+        normal = support.plane.normal
+        if sum(c != 0.0 for c in normal) != 1:
+            raise CaseError(f"{key}.plane.normal", f"a symmetry plane needs an axis-aligned normal, got {list(normal)}")
+
+
+def _check_load(key: str, load: Load) -> None:
+    _check_selection(key, load, required=load.kind in ("force", "moment"))
+    dimensionality, vector = _LOAD_UNITS[load.kind]
+    if vector:
+        if not isinstance(load.value, tuple):
+            raise CaseError(f"{key}.value", f"a {load.kind} is a vector of 3 components, got {load.value!r}")
+        _three(f"{key}.value", load.value)
+        load.value = tuple(to_si(c, dimensionality, f"{key}.value") for c in load.value)
+    else:
+        if isinstance(load.value, tuple):
+            raise CaseError(f"{key}.value", f"a pressure is a single value, got {list(load.value)}")
+        load.value = to_si(load.value, dimensionality, f"{key}.value")
+    times = [t for t, _ in load.ramp]
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise CaseError(f"{key}.ramp", f"times must increase, got {times}")
+
+
+def check_shells(shells, dimension: int) -> None:
+    """Vector lengths, selections, support and load fields of every ``[[shells]]`` entry; fills the
+    default names (``shell0``, ...) and converts load values to SI. Raises CaseError naming the key."""
+    if shells and dimension != 3:
+        raise CaseError("shells", f"shells need dimension 3, got {dimension}")
+    for i, shell in enumerate(shells):
+        key = f"shells[{i}]"
+        shell.name = shell.name if shell.name is not None else f"shell{i}"
+        for name in _VECTOR_FIELDS:
+            _three(f"{key}.geometry.{name}", getattr(shell.geometry, name, None))
+        for name in ("axis", "direction"):
+            if getattr(shell.geometry, name, None) is not None:
+                _nonzero(f"{key}.geometry.{name}", getattr(shell.geometry, name))
+        _three(f"{key}.velocity", shell.velocity)
+        for j, support in enumerate(shell.supports):
+            _check_support(f"{key}.supports[{j}]", support)
+        names = set()
+        for j, load in enumerate(shell.loads):
+            load.name = load.name if load.name is not None else f"load{j}"
+            if load.name in names:
+                raise CaseError(f"{key}.loads[{j}].name", f"{load.name!r} names another load of this shell too")
+            names.add(load.name)
+            _check_load(f"{key}.loads[{j}]", load)

@@ -1,0 +1,165 @@
+"""A shell body in the shared time loop: leapfrog with a variable step and an energy budget.
+
+The shared loop (:mod:`sphfsi.run`) advances the fluid and every shell with one step size, the
+smallest of their stable steps. For a shell, as for the fluid (:mod:`sphfsi.solver`), the state at step
+n is x^n, d^n at integer times and v^{n-1/2}, omega^{n-1/2} at half steps; one step is::
+
+    1  f^n, h^n = internal forces at (x^n, d^n);  f_ext^n, mu_ext^n = loads at t^n   (shell_forces)
+    2  kick:   v^{n+1/2} = v^{n-1/2} + dt^n (f_ext - f)/m,      dt^n = (dt^{n-1/2} + dt^{n+1/2}) / 2
+               omega^{n+1/2} likewise with J and mu_ext - d x h, then made normal to d^n
+    3  drift:  x^{n+1} = x^n + dt^{n+1/2} v^{n+1/2},  d^{n+1} = Rodrigues(dt^{n+1/2} omega^{n+1/2}) d^n
+
+Fixed translations take their prescribed velocity (0 unless a ``velocity`` support sets one), fixed
+rotations zero. Mass-proportional damping multiplies the kicked velocities by (1 - c dt^n).
+
+Energy budget (all in J), sampled at t^n with the synchronised velocities
+``v^n = v^{n-1/2} + dt^{n-1/2} a^n / 2``::
+
+    total = kinetic + strain + hourglass + damped - external_work      (constant)
+
+``external_work`` is the work of the loads, gravity and prescribed-velocity supports, integrated by the
+trapezoidal rule over each step: on [t^n, t^{n+1}] the power ``f_ext . v^{n+1/2}`` is taken with the
+mean of f_ext^n and f_ext^{n+1}, which is exact for the leapfrog displacement ``dt v^{n+1/2}``.
+``damped`` is the kinetic energy the damping factor removes at the kicks. The stress-point layout has no
+zero-energy modes (:mod:`sphfsi.shell.layout`), so no hourglass forces act and ``hourglass`` is 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit, prange
+
+from .dynamics import ShellForces, ShellModel, ShellState, _drift, internal_forces, kinetic_energy, stable_time_step
+from .loads import external_loads
+
+
+@dataclass
+class ShellBody:
+    """One shell of a case: its reference model, its state, its loads and the forces at t^n."""
+
+    name: str
+    model: ShellModel
+    state: ShellState
+    loads: tuple = ()
+    gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    prescribed_velocity: np.ndarray | None = None  # (Nn, 3), m/s, used on fixed translations
+    surface: object = None  # the ShellSurface it was built on (stress-point positions for output)
+    forces: ShellForces | None = None
+    external_force: np.ndarray | None = None
+    external_moment: np.ndarray | None = None
+
+    def __post_init__(self):
+        n = self.model.n_nodes
+        if self.prescribed_velocity is None:
+            self.prescribed_velocity = np.zeros((n, 3))
+        self.external_force = np.zeros((n, 3))
+        self.external_moment = np.zeros((n, 3))
+        self._damping_loss = np.zeros(n)
+        self._moves_supports = bool(np.any(self.prescribed_velocity[self.model.fixed[:, :3]] != 0.0))
+
+    @property
+    def n_nodes(self) -> int:
+        return self.model.n_nodes
+
+
+def _power(body: ShellBody, v: np.ndarray, omega: np.ndarray) -> float:
+    """Power of the external loads and of the supports' reactions at velocities (v, omega), W."""
+    power = float(np.sum(body.external_force * v) + np.sum(body.external_moment * omega))
+    if body._moves_supports:
+        # A node moved at a constant prescribed velocity is held by the reaction f - f_ext.
+        fixed = body.model.fixed[:, :3]
+        reaction = body.forces.force - body.external_force
+        power += float(np.sum((reaction * body.prescribed_velocity)[fixed]))
+    return power
+
+
+def shell_forces(body: ShellBody, time: float) -> float:
+    """Phase 1 at t^n = ``time``: internal and external forces; returns the shell's stable step (s).
+
+    Path B advances the stress points' stresses here, so this is called exactly once per step.
+    """
+    model, state = body.model, body.state
+    body.forces = internal_forces(model, state.x, state.d, state)
+    external_loads(body.loads, state.d, model.mass, body.gravity, time, body.external_force, body.external_moment)
+    # The trapezoid of [t^{n-1}, t^n] closes with the forces at t^n and v^{n-1/2}.
+    state.external_work += 0.5 * state.dt_previous * _power(body, state.v, state.omega)
+    return stable_time_step(model)
+
+
+@njit(parallel=True, cache=True)
+def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt, damping, loss):
+    """v += dt f/m, omega += dt mu/J (normal to d), then damped; ``loss`` = kinetic energy damped out."""
+    keep = 1.0 - damping * dt
+    for i in prange(v.shape[0]):
+        vv = 0.0
+        for c in range(3):
+            v[i, c] = v[i, c] + dt * force[i, c] / mass[i]
+            if fixed[i, c]:
+                v[i, c] = prescribed[i, c]
+            vv += v[i, c] * v[i, c] * (0.0 if fixed[i, c] else 1.0)
+        dot = 0.0
+        for c in range(3):
+            omega[i, c] = omega[i, c] + dt * moment[i, c] / inertia[i]
+            dot += omega[i, c] * d[i, c]
+        ww = 0.0
+        for c in range(3):
+            omega[i, c] -= dot * d[i, c]  # no drilling rotation
+            if fixed[i, 3 + c]:
+                omega[i, c] = 0.0
+            ww += omega[i, c] * omega[i, c]
+        loss[i] = 0.5 * (1.0 - keep * keep) * (mass[i] * vv + inertia[i] * ww)
+        if damping > 0.0:
+            for c in range(3):
+                if not fixed[i, c]:
+                    v[i, c] *= keep
+                omega[i, c] *= keep
+
+
+def shell_advance(body: ShellBody, dt: float) -> None:
+    """Phases 2-3: kick with dt^n = (dt^{n-1/2} + dt) / 2 and drift by ``dt`` = dt^{n+1/2}."""
+    model, state, forces = body.model, body.state, body.forces
+    dt_kick = 0.5 * (state.dt_previous + dt)
+    _kick(
+        state.v, state.omega, state.d, body.external_force - forces.force, body.external_moment - forces.moment,
+        model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, dt_kick, model.damping,
+        body._damping_loss,
+    )
+    state.damping_work += float(np.sum(body._damping_loss))
+    state.external_work += 0.5 * dt * _power(body, state.v, state.omega)
+    _drift(state.x, state.v, state.d, state.omega, dt)
+    state.time += dt
+    state.step += 1
+    state.dt_previous = dt
+
+
+def synchronised_velocities(body: ShellBody) -> tuple[np.ndarray, np.ndarray]:
+    """(v^n, omega^n) = the half-step velocities advanced by dt^{n-1/2} / 2 with the forces at t^n."""
+    model, state, forces = body.model, body.state, body.forces
+    half = 0.5 * state.dt_previous
+    v = state.v + half * (body.external_force - forces.force) / model.mass[:, None]
+    omega = state.omega + half * (body.external_moment - forces.moment) / model.rotary_inertia[:, None]
+    omega -= np.einsum("ij,ij->i", omega, state.d)[:, None] * state.d
+    fixed = model.fixed
+    v[fixed[:, :3]] = body.prescribed_velocity[fixed[:, :3]]
+    omega[fixed[:, 3:]] = 0.0
+    return v, omega
+
+
+def shell_energy(body: ShellBody) -> dict[str, float]:
+    """The shell's energy budget at t^n (call between :func:`shell_forces` and :func:`shell_advance`)."""
+    v, omega = synchronised_velocities(body)
+    kinetic = kinetic_energy(body.model, v, omega)
+    strain = body.forces.strain_energy
+    hourglass = 0.0
+    damped = body.state.damping_work
+    work = body.state.external_work
+    return {
+        "kinetic": kinetic,
+        "strain": strain,
+        "hourglass": hourglass,
+        "damped": damped,
+        "external_work": work,
+        "total": kinetic + strain + hourglass + damped - work,
+    }

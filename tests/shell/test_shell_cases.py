@@ -1,0 +1,130 @@
+"""Shells in case files: bad input, the run loop's energy budget, probes, frames and restarts."""
+
+import os
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+import pytest
+from shell_case import PLATE, write_case
+
+from sphfsi.case.loader import load_case
+from sphfsi.cli import main
+from sphfsi.io.checkpoint import load_checkpoint
+from sphfsi.io.history import read_history
+from sphfsi.run import run_case
+
+BAD = [
+    (PLATE.replace('thickness = "10 mm"', 'thickness = "0 mm"'), "error: shells[0].thickness: must be > 0"),
+    (PLATE.replace("poisson = 0.3", "poisson = 0.5"), "error: shells[0].material.poisson: must be < 0.5"),
+    (PLATE.replace("poisson = 0.3", "poisson = -1.2"), "error: shells[0].material.poisson: must be > -1"),
+    (PLATE.replace("plane = { point = [0, 0, 0], normal = [1, 0, 0] }",
+                   "plane = { point = [0.07, 0, 0], normal = [1, 0, 0] }"),
+     "error: shells[0].supports[0].plane: selects no node"),
+    (PLATE.replace('geometry = { kind = "plate", lx = "0.4 m", ly = "0.2 m", nx = 8, ny = 4 }',
+                   'geometry = { kind = "mesh", file = "missing.stl" }'),
+     "error: shells[0].geometry.file: cannot read"),
+    (PLATE.replace('geometry = { kind = "plate", lx = "0.4 m", ly = "0.2 m", nx = 8, ny = 4 }',
+                   'geometry = { kind = "mesh", file = "garbage.stl" }'),
+     "error: shells[0].geometry.file: cannot read"),
+    (PLATE.replace("dimension = 3", "dimension = 2"), "error: shells: shells need dimension 3"),
+    (PLATE.replace('value = ["0 N", "0 N", "-100 N"]', 'value = "100 Pa"'),
+     "error: shells[0].loads[0].value: a force is a vector of 3 components"),
+    (PLATE.replace('value = ["0 N", "0 N", "-100 N"]', 'value = ["0 N", "0 N", "-100 Pa"]'),
+     "error: shells[0].loads[0].value: expected a force such as '10 N'"),
+    (PLATE.replace('kind = "clamped"', 'kind = "symmetry"').replace("normal = [1, 0, 0] }\n\n[[shells.loads]]",
+                                                                   "normal = [1, 1, 0] }\n\n[[shells.loads]]"),
+     "error: shells[0].supports[0].plane.normal: a symmetry plane needs an axis-aligned normal"),
+    (PLATE.replace('shell = "plate"', 'shell = "roof"'), "error: probes[0].shell: no [[shells]] entry is named 'roof'"),
+]
+
+
+@pytest.mark.parametrize("text, message", BAD, ids=[message.split(": ")[1] for _, message in BAD])
+@pytest.mark.parametrize("command", ["check", "run"])
+def test_bad_shell_input_gives_one_line_and_status_2(text, message, command, tmp_path, capsys):
+    (tmp_path / "garbage.stl").write_bytes(b"\x00\x01 not a mesh at all")
+    argv = [command, str(write_case(tmp_path, text))]
+    out = tmp_path / "out"
+    if command == "run":
+        argv += ["-o", str(out)]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(message), lines
+    assert not out.exists()
+
+
+def test_check_states_nodes_and_rotary_inertia_scaling(tmp_path, capsys):
+    assert main(["check", str(write_case(tmp_path))]) == 0
+    out = capsys.readouterr().out
+    assert "shells only" in out
+    assert "45 nodes, 160 stress points" in out  # 9 x 5 nodes, 8 x 4 cells of 2 x 2 + centre points
+    assert "rotary inertia scaled by" in out
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plate")
+    summary = run_case(load_case(write_case(out)), out / "run", quiet=True)
+    return out / "run", summary
+
+
+def test_energy_budget_closes(small_run):
+    """kinetic + strain - external work stays 0 to O(dt^2): the leapfrog with trapezoidal load work."""
+    out, summary = small_run
+    history = read_history(out / "history.csv")
+    work = history["energy_shell_external_work"]
+    assert work[-1] > 0
+    assert summary["energy"]["max_relative_error"] < 1e-4
+    balance = history["energy_shell_kinetic"] + history["energy_shell_strain"] - work
+    assert np.abs(balance).max() < 1e-4 * work.max()
+
+
+def test_probe_and_frames(small_run):
+    out, summary = small_run
+    history = read_history(out / "history.csv")
+    assert history["tip_z"][0] == 0.0 and history["tip_z"][-1] < 0.0  # the tip force points down
+    assert summary["probes"]["tip_z"] == history["tip_z"][-1]
+    nodes = meshio.read(out / "frames" / "plate_nodes_00002.vtu")
+    points = meshio.read(out / "frames" / "plate_stress_points_00002.vtu")
+    assert len(nodes.points) == 45 and len(points.points) == 160
+    clamped = np.abs(nodes.points[:, 0]) < 1e-12
+    assert np.all(nodes.point_data["displacement"][clamped] == 0.0)
+    for name in ("von_mises_bottom", "von_mises_middle", "von_mises_top", "membrane_force", "bending_moment",
+                 "shear_force"):
+        assert name in points.point_data
+    # a plate bent with small deflection: in-plane stresses opposite on the two faces (no membrane
+    # stretching at first order), so bottom and top von Mises stresses agree
+    data = points.point_data
+    top, bottom = data["stress_top"][:, :3], data["stress_bottom"][:, :3]
+    assert np.abs(top + bottom).max() < 1e-3 * np.abs(top).max()
+    assert np.allclose(data["von_mises_top"], data["von_mises_bottom"], rtol=1e-3)
+    for name in ("plate_nodes.pvd", "plate_stress_points.pvd"):
+        assert (out / name).read_text().count("<DataSet") == 3
+
+
+def test_restart_is_bitwise_identical(tmp_path):
+    path = write_case(tmp_path)
+    run_case(load_case(path, ["time.max_steps=60"]), tmp_path / "straight", quiet=True)
+    run_case(load_case(path, ["time.max_steps=25"]), tmp_path / "split", quiet=True)
+    run_case(load_case(path, ["time.max_steps=60"]), tmp_path / "split", restart=True, quiet=True)
+    a, _ = load_checkpoint(tmp_path / "straight" / "checkpoint.h5")
+    b, _ = load_checkpoint(tmp_path / "split" / "checkpoint.h5")
+    for name in a:
+        if name.startswith("shell."):
+            assert np.array_equal(a[name].view(np.uint8), b[name].view(np.uint8)), name
+
+
+def test_thread_count_leaves_results_unchanged(tmp_path):
+    """Every shell kernel is a gather: 1 and 2 threads give the same bits."""
+    path = write_case(tmp_path)
+    finals = []
+    for threads in ("1", "2"):
+        out = tmp_path / f"t{threads}"
+        env = dict(os.environ, NUMBA_NUM_THREADS=threads)
+        subprocess.run([sys.executable, "-m", "sphfsi", "run", str(path), "-o", str(out), "--quiet", "--set",
+                        "time.max_steps=40"], check=True, env=env, timeout=600)
+        finals.append(load_checkpoint(out / "checkpoint.h5")[0])
+    for name in finals[0]:
+        assert np.array_equal(finals[0][name].view(np.uint8), finals[1][name].view(np.uint8)), name
