@@ -14,9 +14,10 @@ favour either parametric direction under in-plane shear, and it turns with the b
 components are carried over unchanged from one step to the next (as in corotational shell elements,
 Belytschko-Lin-Tsay). Converting them with ``Q = R^{n+1 T} R^n`` as for a tensor fixed in space (method.md
 5.7, step 2) would not be objective: a rigid rotation would change the local stresses. The mid-point rate
-of a rigid rotation increment is exactly skew (a Cayley transform), so a rotation adds no strain either. The state of each stress point: F^n per thickness point (Ns, Ng, 3, 3) and the local stress
-(Ns, Ng, 5) = (s11, s22, s12, t13, t23), Pa. For small elastic strains
-this path coincides with the St Venant-Kirchhoff path A of :mod:`sphfsi.shell.internal_forces`.
+of a rigid rotation increment is exactly skew (a Cayley transform), so a rotation adds no strain either.
+The state of each stress point: F^n per thickness point (Ns, Ng, 3, 3) and the local stress
+(Ns, Ng, 5) = (s11, s22, s12, t13, t23), Pa. For small elastic strains this path coincides with the
+St Venant-Kirchhoff path A of :mod:`sphfsi.shell.internal_forces`.
 """
 
 from __future__ import annotations
@@ -25,55 +26,49 @@ import numpy as np
 from numba import njit, prange
 
 from .internal_forces import (
-    BLOCK,
-    _chain_rule_through_renormalisation,
-    _fibre_matrix,
-    _matmul,
-    _matmul_transposed_left,
-    _matmul_transposed_right,
-    _renormalise,
-    _tangents,
+    _column,
+    _combination,
+    _cross,
+    _divided,
+    _dot,
+    _plus_scaled,
+    renormalised,
+    store_resultants,
+    support_sums,
+    through_renormalisation,
     zero_resultants,
 )
 
 
-@njit(inline="always", cache=True)
-def _bisector_frame(g, out):
-    """Columns e1, e2, e3 of the current local frame from the tangents g (2, 3)."""
-    n1 = np.sqrt(g[0, 0] ** 2 + g[0, 1] ** 2 + g[0, 2] ** 2)
-    n2 = np.sqrt(g[1, 0] ** 2 + g[1, 1] ** 2 + g[1, 2] ** 2)
-    a0, a1, a2 = g[0, 0] / n1, g[0, 1] / n1, g[0, 2] / n1
-    b0, b1, b2 = g[1, 0] / n2, g[1, 1] / n2, g[1, 2] / n2
-    e30, e31, e32 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-    n3 = np.sqrt(e30 * e30 + e31 * e31 + e32 * e32)
-    e30, e31, e32 = e30 / n3, e31 / n3, e32 / n3
-    u0, u1, u2 = a0 + b0, a1 + b1, a2 + b2
-    nu = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-    u0, u1, u2 = u0 / nu, u1 / nu, u2 / nu
-    w0, w1, w2 = e31 * u2 - e32 * u1, e32 * u0 - e30 * u2, e30 * u1 - e31 * u0
+@njit(cache=True)
+def bisector_frame(g1, g2):
+    """The columns (e1, e2, e3) of the current local frame from the tangents g_1, g_2 (3-tuples)."""
+    a = _divided(g1, np.sqrt(_dot(g1, g1)))
+    b = _divided(g2, np.sqrt(_dot(g2, g2)))
+    e3 = _cross(a, b)
+    e3 = _divided(e3, np.sqrt(_dot(e3, e3)))
+    bisector = (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+    bisector = _divided(bisector, np.sqrt(_dot(bisector, bisector)))
+    w = _cross(e3, bisector)
     r = 1.0 / np.sqrt(2.0)
-    out[0, 0], out[1, 0], out[2, 0] = (u0 - w0) * r, (u1 - w1) * r, (u2 - w2) * r
-    out[0, 1], out[1, 1], out[2, 1] = (u0 + w0) * r, (u1 + w1) * r, (u2 + w2) * r
-    out[0, 2], out[1, 2], out[2, 2] = e30, e31, e32
+    e1 = ((bisector[0] - w[0]) * r, (bisector[1] - w[1]) * r, (bisector[2] - w[2]) * r)
+    e2 = ((bisector[0] + w[0]) * r, (bisector[1] + w[1]) * r, (bisector[2] + w[2]) * r)
+    return e1, e2, e3
 
 
-@njit(inline="always", cache=True)
-def _inverse(A, out):
-    """out = A^-1 for a 3x3 matrix (cofactors); returns det A."""
-    c00 = A[1, 1] * A[2, 2] - A[1, 2] * A[2, 1]
-    c01 = A[1, 2] * A[2, 0] - A[1, 0] * A[2, 2]
-    c02 = A[1, 0] * A[2, 1] - A[1, 1] * A[2, 0]
-    det = A[0, 0] * c00 + A[0, 1] * c01 + A[0, 2] * c02
-    out[0, 0] = c00 / det
-    out[1, 0] = c01 / det
-    out[2, 0] = c02 / det
-    out[0, 1] = (A[0, 2] * A[2, 1] - A[0, 1] * A[2, 2]) / det
-    out[1, 1] = (A[0, 0] * A[2, 2] - A[0, 2] * A[2, 0]) / det
-    out[2, 1] = (A[0, 1] * A[2, 0] - A[0, 0] * A[2, 1]) / det
-    out[0, 2] = (A[0, 1] * A[1, 2] - A[0, 2] * A[1, 1]) / det
-    out[1, 2] = (A[0, 2] * A[1, 0] - A[0, 0] * A[1, 2]) / det
-    out[2, 2] = (A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]) / det
-    return det
+@njit(cache=True)
+def _midpoint(a, b):
+    return (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]))
+
+
+@njit(cache=True)
+def _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, a):
+    """Column a of P J0^-T = (R sigma R^T) cof F J0^-T: R sigma R^T k with k = sum_j k_j J0^-1[a, j],
+    R = [e1 | e2 | e3], sigma = (s11, s22, s12, s13, s23) local (sigma_33 = 0)."""
+    k = _combination(k1, k2, k3, J0i[a, 0], J0i[a, 1], J0i[a, 2])
+    l1, l2, l3 = _dot(e1, k), _dot(e2, k), _dot(e3, k)
+    s11, s22, s12, s13, s23 = sigma
+    return _combination(e1, e2, e3, s11 * l1 + s12 * l2 + s13 * l3, s12 * l1 + s22 * l2 + s23 * l3, s13 * l1 + s23 * l2)
 
 
 @njit(parallel=True, cache=True)
@@ -84,76 +79,70 @@ def corotational_resultants(
     """Advance the stress state to the configuration (x, d) and write the resultants, as
     :func:`sphfsi.shell.internal_forces.stress_point_resultants` does for path A. ``energy`` (Ns,)
     accumulates the stress work (J): the trapezoidal rule sum of (sigma^n + sigma^{n+1}) / 2 : de over
-    the thickness and area weights, the strain energy of an elastic history."""
+    the thickness and area weights, the strain energy of an elastic history.
+
+    Per thickness point, with the columns f_j of F, a_j of (F^n + F^{n+1}) / 2 and b_j of F^{n+1} - F^n:
+    the rows of A^-1 are (a_2 x a_3, a_3 x a_1, a_1 x a_2) / det A, so ``v_j = dL e_j = B (A^-1 e_j)`` and
+    ``de_ij = (e_i . v_j + e_j . v_i) / 2``. With cof F = J F^-T (columns f_2 x f_3, f_3 x f_1, f_1 x f_2),
+    the columns of ``P J0^-T = (R sigma R^T) cof F J0^-T`` are R sigma R^T (cof F J0^-T)_a."""
     n_sp = indptr.shape[0] - 1
     c = young / (1.0 - poisson * poisson)
     shear = kappa * young / (2.0 * (1.0 + poisson))
-    n_blocks = (n_sp + BLOCK - 1) // BLOCK
-    for block in prange(n_blocks):
-        g = np.empty((2, 3))
-        dd = np.empty((2, 3))
-        ds = np.empty(3)
-        unit_dd = np.empty((2, 3))
-        unit_ds = np.empty(3)
-        G = np.empty((3, 3))
-        F = np.empty((3, 3))
-        A = np.empty((3, 3))
-        B = np.empty((3, 3))
-        R = np.empty((3, 3))
-        S = np.empty((3, 3))
-        Inv = np.empty((3, 3))
-        for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
+    for s in prange(n_sp):
+        if not active[s]:
             zero_resultants(s, N_out, M_out, T_out)
-            if not active[s]:
-                continue
-            _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
-            n = _renormalise(dd, ds, unit_dd, unit_ds)
-            _bisector_frame(g, R)
-            for q in range(zeta.shape[0]):
-                _fibre_matrix(g, unit_dd, unit_ds, zeta[q], G)
-                J0i = J0_inverse[s, q]
-                _matmul(G, J0i, F)
-                for r in range(3):
-                    for k in range(3):
-                        A[r, k] = 0.5 * (F_state[s, q, r, k] + F[r, k])
-                        B[r, k] = F[r, k] - F_state[s, q, r, k]
-                _inverse(A, Inv)
-                _matmul(B, Inv, S)  # dL
-                for r in range(3):
-                    for k in range(3):
-                        A[r, k] = 0.5 * (S[r, k] + S[k, r])
-                _matmul(A, R, B)
-                _matmul_transposed_left(R, B, A)  # de in the new frame
-                sig = stress[s, q]
-                work_in = sig[0] * A[0, 0] + sig[1] * A[1, 1] + 2.0 * sig[2] * A[0, 1]
-                work_shear = 2.0 * (sig[3] * A[0, 2] + sig[4] * A[1, 2])
-                sig[0] += c * (A[0, 0] + poisson * A[1, 1])
-                sig[1] += c * (A[1, 1] + poisson * A[0, 0])
-                sig[2] += c * (1.0 - poisson) * A[0, 1]
-                sig[3] += shear * 2.0 * A[0, 2]
-                sig[4] += shear * 2.0 * A[1, 2]
-                work_in = 0.5 * (work_in + sig[0] * A[0, 0] + sig[1] * A[1, 1] + 2.0 * sig[2] * A[0, 1])
-                work_shear = 0.5 * (work_shear + 2.0 * (sig[3] * A[0, 2] + sig[4] * A[1, 2]))
-                for r in range(3):
-                    for k in range(3):
-                        F_state[s, q, r, k] = F[r, k]
-                # area-weighted local Cauchy stress: in-plane by weight, transverse shear by shear_weight
-                S[0, 0], S[1, 1] = weight[s] * sig[0], weight[s] * sig[1]
-                S[0, 1] = S[1, 0] = weight[s] * sig[2]
-                S[0, 2] = S[2, 0] = shear_weight[s] * sig[3]
-                S[1, 2] = S[2, 1] = shear_weight[s] * sig[4]
-                S[2, 2] = 0.0
-                _matmul_transposed_right(S, R, B)
-                _matmul(R, B, S)  # global Cauchy stress, times area
-                J = _inverse(F, Inv)
-                _matmul_transposed_right(S, Inv, B)  # sigma F^-T
-                _matmul_transposed_right(B, J0i, A)  # P J0^-T / J
-                energy[s] += thickness_weight[s, q] * J * (weight[s] * work_in + shear_weight[s] * work_shear)
-                w = thickness_weight[s, q] * J
-                for a in range(2):
-                    for k in range(3):
-                        N_out[s, a, k] += w * A[k, a]
-                        M_out[s, a, k] += w * zeta[q] * A[k, a]
-                for k in range(3):
-                    T_out[s, k] += w * A[k, 2]
-            _chain_rule_through_renormalisation(s, dd, unit_ds, n, M_out, T_out)
+            continue
+        g1, g2, dd1, dd2, ds = support_sums(s, indptr, nodes, phi, dphi, x, d)
+        u, u1, u2, n = renormalised(dd1, dd2, ds)
+        e1, e2, e3 = bisector_frame(g1, g2)
+        w_in, w_sh = weight[s], shear_weight[s]
+        n1 = n2 = m1 = m2 = t = (0.0, 0.0, 0.0)
+        for q in range(zeta.shape[0]):
+            J0i = J0_inverse[s, q]
+            Fn = F_state[s, q]
+            c1 = _plus_scaled(g1, zeta[q], u1)  # the columns of G(zeta): c1, c2, u
+            c2 = _plus_scaled(g2, zeta[q], u2)
+            f1 = _combination(c1, c2, u, J0i[0, 0], J0i[1, 0], J0i[2, 0])  # the columns of F = G J0^-1
+            f2 = _combination(c1, c2, u, J0i[0, 1], J0i[1, 1], J0i[2, 1])
+            f3 = _combination(c1, c2, u, J0i[0, 2], J0i[1, 2], J0i[2, 2])
+            fn1, fn2, fn3 = _column(Fn, 0), _column(Fn, 1), _column(Fn, 2)
+            a1, a2, a3 = _midpoint(fn1, f1), _midpoint(fn2, f2), _midpoint(fn3, f3)
+            b1, b2, b3 = _plus_scaled(f1, -1.0, fn1), _plus_scaled(f2, -1.0, fn2), _plus_scaled(f3, -1.0, fn3)
+            r1, r2, r3 = _cross(a2, a3), _cross(a3, a1), _cross(a1, a2)
+            det = _dot(a1, r1)
+            r1, r2, r3 = _divided(r1, det), _divided(r2, det), _divided(r3, det)  # the rows of A^-1
+            v1 = _combination(b1, b2, b3, _dot(r1, e1), _dot(r2, e1), _dot(r3, e1))
+            v2 = _combination(b1, b2, b3, _dot(r1, e2), _dot(r2, e2), _dot(r3, e2))
+            v3 = _combination(b1, b2, b3, _dot(r1, e3), _dot(r2, e3), _dot(r3, e3))
+            de11, de22 = _dot(e1, v1), _dot(e2, v2)  # de in the new frame
+            de12 = 0.5 * (_dot(e1, v2) + _dot(e2, v1))
+            de13 = 0.5 * (_dot(e1, v3) + _dot(e3, v1))
+            de23 = 0.5 * (_dot(e2, v3) + _dot(e3, v2))
+            sig = stress[s, q]
+            work_in = sig[0] * de11 + sig[1] * de22 + 2.0 * sig[2] * de12
+            work_shear = 2.0 * (sig[3] * de13 + sig[4] * de23)
+            sig[0] += c * (de11 + poisson * de22)
+            sig[1] += c * (de22 + poisson * de11)
+            sig[2] += c * (1.0 - poisson) * de12
+            sig[3] += shear * 2.0 * de13
+            sig[4] += shear * 2.0 * de23
+            work_in = 0.5 * (work_in + sig[0] * de11 + sig[1] * de22 + 2.0 * sig[2] * de12)
+            work_shear = 0.5 * (work_shear + 2.0 * (sig[3] * de13 + sig[4] * de23))
+            for r in range(3):
+                Fn[r, 0], Fn[r, 1], Fn[r, 2] = f1[r], f2[r], f3[r]
+            k1, k2, k3 = _cross(f2, f3), _cross(f3, f1), _cross(f1, f2)  # the columns of cof F
+            J = _dot(f1, k1)
+            # area-weighted local Cauchy stress: in-plane by weight, transverse shear by shear_weight
+            sigma = (w_in * sig[0], w_in * sig[1], w_in * sig[2], w_sh * sig[3], w_sh * sig[4])
+            p1 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 0)
+            p2 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 1)
+            p3 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 2)
+            w = thickness_weight[s, q]
+            energy[s] += w * J * (w_in * work_in + w_sh * work_shear)
+            n1 = _plus_scaled(n1, w, p1)
+            n2 = _plus_scaled(n2, w, p2)
+            m1 = _plus_scaled(m1, w * zeta[q], p1)
+            m2 = _plus_scaled(m2, w * zeta[q], p2)
+            t = _plus_scaled(t, w, p3)
+        m1, m2, t = through_renormalisation(dd1, dd2, u, n, m1, m2, t)
+        store_resultants(s, N_out, M_out, T_out, n1, n2, m1, m2, t)

@@ -107,6 +107,8 @@ def make_shell_model(
 ) -> ShellModel:
     """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians.
     Non-physical material data raise :class:`sphfsi.errors.CaseError` naming the quantity."""
+    from .internal_forces import node_supports
+
     check_material(young=young, poisson=poisson, density=density, thickness=thickness)
     if constitutive not in ("svk", "corotational"):
         raise ValueError(f"constitutive must be 'svk' or 'corotational', got {constitutive!r}")
@@ -122,7 +124,7 @@ def make_shell_model(
         indptr=indptr, nodes=nodes, phi=phi, dphi=dphi, frame=frame, weight=weight, shear_weight=shear_weight,
         active=active, zeta=zeta, thickness_weight=np.tile(w, (ns, 1)), J0_inverse=J0i,
         reference_to_local=local_reference_maps(J0i, frame),
-        transposed=transpose_supports(indptr, nodes, X.shape[0]),
+        transposed=node_supports(indptr, nodes, phi, dphi, X.shape[0]),
         young=young, poisson=poisson, kappa=kappa, density=density, thickness=thickness, spacing=spacing,
         fixed=np.zeros((X.shape[0], 6), dtype=np.bool_) if fixed is None else fixed, damping=damping,
         constitutive=constitutive,
@@ -174,6 +176,8 @@ class ShellForces:
 def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: ShellState | None = None) -> ShellForces:
     """Internal forces at (x, d). Path B advances ``state``'s stresses to (x, d) (call once per step)
     and reports as strain energy the stress work accumulated along the path."""
+    from .internal_forces import gather_nodal_forces
+
     ns, nn = model.n_stress_points, model.n_nodes
     N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.full(ns, np.nan)
     if model.constitutive == "corotational":
@@ -183,7 +187,7 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: Shel
             model.kappa, state.sp_F, state.sp_stress, state.sp_energy, N, M, T,
         )
         f, h = np.empty((nn, 3)), np.empty((nn, 3))
-        nodal_internal_forces(*model.transposed, model.phi, model.dphi, N, M, T, f, h)
+        gather_nodal_forces(*model.transposed, N, M, T, f, h)
         return ShellForces(f, h, np.cross(d, h), float(np.sum(state.sp_energy)), N, M, T)
     stress_point_resultants(
         model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
@@ -191,7 +195,7 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: Shel
         model.kappa, N, M, T, energy,
     )
     f, h = np.empty((nn, 3)), np.empty((nn, 3))
-    nodal_internal_forces(*model.transposed, model.phi, model.dphi, N, M, T, f, h)
+    gather_nodal_forces(*model.transposed, N, M, T, f, h)
     return ShellForces(f, h, np.cross(d, h), float(np.sum(energy)), N, M, T)
 
 

@@ -49,31 +49,141 @@ from numba import njit, prange
 from ..materials.elastic import svk_plane_stress
 
 
+# Inside the kernels a 3-vector is a tuple (x, y, z): it stays in registers, where a small scratch array
+# would be stored and reloaded at every use. A 3x3 matrix is handled through its columns. The helpers are
+# plain njit functions, which LLVM inlines: Numba's inline="always" (IR inlining) fails in its parfor
+# array analysis when a prange body unpacks the nested tuples they return.
+
+
 @njit(cache=True)
-def _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds):
-    """g (2, 3) = sum phi_I,a x_I, dd (2, 3) = sum phi_I,a d_I and ds (3,) = sum phi_I d_I at SP s."""
-    for c in range(3):
-        g[0, c] = g[1, c] = dd[0, c] = dd[1, c] = ds[c] = 0.0
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def _plus_scaled(a, t, b):
+    """a + t b."""
+    return (a[0] + t * b[0], a[1] + t * b[1], a[2] + t * b[2])
+
+
+@njit(cache=True)
+def _divided(a, t):
+    return (a[0] / t, a[1] / t, a[2] / t)
+
+
+@njit(cache=True)
+def _combination(a, b, c, ta, tb, tc):
+    """ta a + tb b + tc c: the matrix of columns (a, b, c) times the vector (ta, tb, tc)."""
+    return (
+        ta * a[0] + tb * b[0] + tc * c[0],
+        ta * a[1] + tb * b[1] + tc * c[1],
+        ta * a[2] + tb * b[2] + tc * c[2],
+    )
+
+
+@njit(cache=True)
+def _column(A, j):
+    return (A[0, j], A[1, j], A[2, j])
+
+
+@njit(cache=True)
+def _row(A, i):
+    return (A[i, 0], A[i, 1], A[i, 2])
+
+
+@njit(cache=True)
+def support_sums(s, indptr, nodes, phi, dphi, x, d):
+    """(g_1, g_2, d_,1, d_,2, d_s) at stress point s: g_a = sum phi_I,a x_I, d_,a = sum phi_I,a d_I and
+    d_s = sum phi_I d_I, each a 3-tuple, summed over the support row in its stored order."""
+    g1 = g2 = dd1 = dd2 = ds = (0.0, 0.0, 0.0)
     for e in range(indptr[s], indptr[s + 1]):
         i = nodes[e]
-        for c in range(3):
-            g[0, c] += dphi[e, 0] * x[i, c]
-            g[1, c] += dphi[e, 1] * x[i, c]
-            dd[0, c] += dphi[e, 0] * d[i, c]
-            dd[1, c] += dphi[e, 1] * d[i, c]
-            ds[c] += phi[e] * d[i, c]
+        xi = (x[i, 0], x[i, 1], x[i, 2])
+        di = (d[i, 0], d[i, 1], d[i, 2])
+        g1 = _plus_scaled(g1, dphi[e, 0], xi)
+        g2 = _plus_scaled(g2, dphi[e, 1], xi)
+        dd1 = _plus_scaled(dd1, dphi[e, 0], di)
+        dd2 = _plus_scaled(dd2, dphi[e, 1], di)
+        ds = _plus_scaled(ds, phi[e], di)
+    return g1, g2, dd1, dd2, ds
+
+
+@njit(cache=True)
+def renormalised(dd1, dd2, ds):
+    """(u, u_,1, u_,2, n): n = |d_s|, u = d_s / n and u_,a = (I - u u^T) d_,a / n."""
+    n = np.sqrt(_dot(ds, ds))
+    u = _divided(ds, n)
+    u1 = _divided(_plus_scaled(dd1, -_dot(u, dd1), u), n)
+    u2 = _divided(_plus_scaled(dd2, -_dot(u, dd2), u), n)
+    return u, u1, u2, n
+
+
+@njit(cache=True)
+def _through_renormalisation(dd, u, n, m_hat, t):
+    """The share of one direction a in the chain rule of the module docstring: M_a = P M^_a / n and
+    ``t`` less [(u . d_,a) P M^_a + (M^_a . u) P d_,a + (M^_a . P d_,a) u] / n^2."""
+    u_m = _dot(u, m_hat)
+    u_d = _dot(u, dd)
+    pm = _plus_scaled(m_hat, -u_m, u)  # P M^_a
+    pd = _plus_scaled(dd, -u_d, u)  # P d_,a
+    m_pd = _dot(m_hat, pd)
+    n2 = n * n
+    t = (
+        t[0] - (u_d * pm[0] + u_m * pd[0] + m_pd * u[0]) / n2,
+        t[1] - (u_d * pm[1] + u_m * pd[1] + m_pd * u[1]) / n2,
+        t[2] - (u_d * pm[2] + u_m * pd[2] + m_pd * u[2]) / n2,
+    )
+    return _divided(pm, n), t
+
+
+@njit(cache=True)
+def through_renormalisation(dd1, dd2, u, n, m1_hat, m2_hat, t_hat):
+    """(M_1, M_2, T), conjugate to d_,a and d_s, from (M^_1, M^_2, T^), conjugate to u_,a and u."""
+    t = _divided(_plus_scaled(t_hat, -_dot(u, t_hat), u), n)  # P T^ / n
+    m1, t = _through_renormalisation(dd1, u, n, m1_hat, t)
+    m2, t = _through_renormalisation(dd2, u, n, m2_hat, t)
+    return m1, m2, t
+
+
+@njit(cache=True)
+def store_resultants(s, N, M, T, n1, n2, m1, m2, t):
+    """Write the resultants (3-tuples) of stress point s."""
+    for c in range(3):
+        N[s, 0, c] = n1[c]
+        N[s, 1, c] = n2[c]
+        M[s, 0, c] = m1[c]
+        M[s, 1, c] = m2[c]
+        T[s, c] = t[c]
+
+
+@njit(cache=True)
+def zero_resultants(s, N, M, T):
+    """Resultants of stress point s set to zero (an inactive point carries no internal force)."""
+    zero = (0.0, 0.0, 0.0)
+    store_resultants(s, N, M, T, zero, zero, zero, zero, zero)
+
+
+@njit(cache=True)
+def _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds):
+    """Array form of :func:`support_sums`: g (2, 3) = sum phi_I,a x_I, dd (2, 3) = sum phi_I,a d_I and
+    ds (3,) = sum phi_I d_I at SP s."""
+    g1, g2, dd1, dd2, d_s = support_sums(s, indptr, nodes, phi, dphi, x, d)
+    for c in range(3):
+        g[0, c], g[1, c], dd[0, c], dd[1, c], ds[c] = g1[c], g2[c], dd1[c], dd2[c], d_s[c]
 
 
 @njit(cache=True)
 def _renormalise(dd, ds, unit_dd, unit_ds):
-    """u = d_s / |d_s| and u_,a = (I - u u^T) d_,a / |d_s|; returns |d_s|."""
-    n = np.sqrt(ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2])
+    """Array form of :func:`renormalised`: u = d_s / |d_s| and u_,a = (I - u u^T) d_,a / |d_s|; returns
+    |d_s|."""
+    u, u1, u2, n = renormalised(_row(dd, 0), _row(dd, 1), (ds[0], ds[1], ds[2]))
     for c in range(3):
-        unit_ds[c] = ds[c] / n
-    for a in range(2):
-        along = unit_ds[0] * dd[a, 0] + unit_ds[1] * dd[a, 1] + unit_ds[2] * dd[a, 2]
-        for c in range(3):
-            unit_dd[a, c] = (dd[a, c] - along * unit_ds[c]) / n
+        unit_ds[c], unit_dd[0, c], unit_dd[1, c] = u[c], u1[c], u2[c]
     return n
 
 
@@ -104,41 +214,7 @@ def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse):
             J0_inverse[s, k] = np.linalg.inv(G)
 
 
-BLOCK = 64  # stress points per scratch allocation: small matrices are reused inside a block
-
-
-@njit(inline="always", cache=True)
-def zero_resultants(s, N, M, T):
-    """Resultants of stress point s set to zero (an inactive point carries no internal force)."""
-    for a in range(2):
-        for c in range(3):
-            N[s, a, c] = 0.0
-            M[s, a, c] = 0.0
-    for c in range(3):
-        T[s, c] = 0.0
-
-
-@njit(inline="always", cache=True)
-def _matmul(A, B, out):
-    for r in range(3):
-        for c in range(3):
-            out[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
-
-
-@njit(inline="always", cache=True)
-def _matmul_transposed_left(A, B, out):
-    """out = A^T B."""
-    for r in range(3):
-        for c in range(3):
-            out[r, c] = A[0, r] * B[0, c] + A[1, r] * B[1, c] + A[2, r] * B[2, c]
-
-
-@njit(inline="always", cache=True)
-def _matmul_transposed_right(A, B, out):
-    """out = A B^T."""
-    for r in range(3):
-        for c in range(3):
-            out[r, c] = A[r, 0] * B[c, 0] + A[r, 1] * B[c, 1] + A[r, 2] * B[c, 2]
+BLOCK = 64  # stress points per scratch allocation: the material law's 3x3 arrays are reused in a block
 
 
 @njit(parallel=True, cache=True)
@@ -146,110 +222,107 @@ def stress_point_resultants(
     indptr, nodes, phi, dphi, x, d, reference_to_local, zeta, thickness_weight, weight, shear_weight, active,
     young, poisson, kappa, N_out, M_out, T_out, energy_out,
 ):
-    """``reference_to_local`` (Ns, Ng, 3, 3) = J0(zeta_g)^-1 T_s (see :func:`local_reference_maps`).
+    """``reference_to_local`` (Ns, Ng, 3, 3) = B = J0(zeta_g)^-1 T_s (see :func:`local_reference_maps`).
     Resultants ``N_out`` (Ns, 2, 3), ``M_out`` (Ns, 2, 3), ``T_out`` (Ns, 3) and the strain energy
-    ``energy_out`` (Ns,) (J) of every active stress point; zero for inactive ones."""
+    ``energy_out`` (Ns,) (J) of every active stress point; zero for inactive ones.
+
+    Per thickness point, with f_j the columns of F T = G(zeta) B: the local strain
+    ``E_ij = (f_i . f_j - delta_ij) / 2`` (T orthonormal; E_33 is not needed, S_33 = 0), the area-weighted
+    stress ``A = weight S_in + shear_weight S_shear`` and ``P J0^-T = (F T) A B^T``, whose columns q_a
+    are summed into N_a, M_a and T."""
     n_sp = indptr.shape[0] - 1
     n_blocks = (n_sp + BLOCK - 1) // BLOCK
     for block in prange(n_blocks):
-        g = np.empty((2, 3))
-        dd = np.empty((2, 3))
-        ds = np.empty(3)
-        G = np.empty((3, 3))
-        F = np.empty((3, 3))
-        A = np.empty((3, 3))
-        C = np.empty((3, 3))
-        E_local = np.empty((3, 3))
+        E_local = np.zeros((3, 3))  # E_33 stays 0
         S_in = np.empty((3, 3))
         S_sh = np.empty((3, 3))
-        unit_dd = np.empty((2, 3))
-        unit_ds = np.empty(3)
         for s in range(block * BLOCK, min((block + 1) * BLOCK, n_sp)):
-            zero_resultants(s, N_out, M_out, T_out)
-            energy_out[s] = 0.0
             if not active[s]:
+                zero_resultants(s, N_out, M_out, T_out)
+                energy_out[s] = 0.0
                 continue
-            _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
-            n = _renormalise(dd, ds, unit_dd, unit_ds)
+            g1, g2, dd1, dd2, ds = support_sums(s, indptr, nodes, phi, dphi, x, d)
+            u, u1, u2, n = renormalised(dd1, dd2, ds)
+            w_in, w_sh = weight[s], shear_weight[s]
+            n1 = n2 = m1 = m2 = t = (0.0, 0.0, 0.0)
+            energy = 0.0
             for k in range(zeta.shape[0]):
-                _fibre_matrix(g, unit_dd, unit_ds, zeta[k], G)
                 B = reference_to_local[s, k]
-                _matmul(G, B, F)  # F T: the deformation gradient applied to the local reference axes
-                _matmul_transposed_left(F, F, E_local)
-                for r in range(3):
-                    E_local[r, r] -= 1.0
-                for r in range(3):
-                    for c in range(3):
-                        E_local[r, c] *= 0.5  # T^T E T = ((F T)^T (F T) - I) / 2, T orthonormal
+                c1 = _plus_scaled(g1, zeta[k], u1)  # the columns of G(zeta): c1, c2, u
+                c2 = _plus_scaled(g2, zeta[k], u2)
+                f1 = _combination(c1, c2, u, B[0, 0], B[1, 0], B[2, 0])
+                f2 = _combination(c1, c2, u, B[0, 1], B[1, 1], B[2, 1])
+                f3 = _combination(c1, c2, u, B[0, 2], B[1, 2], B[2, 2])
+                E_local[0, 0] = 0.5 * (_dot(f1, f1) - 1.0)
+                E_local[1, 1] = 0.5 * (_dot(f2, f2) - 1.0)
+                E_local[0, 1] = E_local[1, 0] = 0.5 * _dot(f1, f2)
+                E_local[0, 2] = E_local[2, 0] = 0.5 * _dot(f1, f3)
+                E_local[1, 2] = E_local[2, 1] = 0.5 * _dot(f2, f3)
                 psi_in, psi_sh = svk_plane_stress(E_local, S_in, S_sh, young, poisson, kappa)
-                for r in range(3):
-                    for c in range(3):
-                        A[r, c] = weight[s] * S_in[r, c] + shear_weight[s] * S_sh[r, c]  # N/m^2 * m^2
-                _matmul(F, A, C)
-                _matmul_transposed_right(C, B, A)  # P J0^-T = (F T) S_local (J0^-1 T)^T, times area
+                a11, a22, a12 = w_in * S_in[0, 0], w_in * S_in[1, 1], w_in * S_in[0, 1]  # N/m^2 * m^2
+                a13, a23 = w_sh * S_sh[0, 2], w_sh * S_sh[1, 2]
+                h1 = _combination(f1, f2, f3, a11, a12, a13)  # the columns of (F T) A
+                h2 = _combination(f1, f2, f3, a12, a22, a23)
+                h3 = _combination(f1, f2, f3, a13, a23, 0.0)
+                q1 = _combination(h1, h2, h3, B[0, 0], B[0, 1], B[0, 2])  # the columns of (F T) A B^T
+                q2 = _combination(h1, h2, h3, B[1, 0], B[1, 1], B[1, 2])
+                q3 = _combination(h1, h2, h3, B[2, 0], B[2, 1], B[2, 2])
                 w = thickness_weight[s, k]
-                for a in range(2):
-                    for c in range(3):
-                        N_out[s, a, c] += w * A[c, a]
-                        M_out[s, a, c] += w * zeta[k] * A[c, a]
-                for c in range(3):
-                    T_out[s, c] += w * A[c, 2]
-                energy_out[s] += w * (weight[s] * psi_in + shear_weight[s] * psi_sh)
-            _chain_rule_through_renormalisation(s, dd, unit_ds, n, M_out, T_out)
+                n1 = _plus_scaled(n1, w, q1)
+                n2 = _plus_scaled(n2, w, q2)
+                m1 = _plus_scaled(m1, w * zeta[k], q1)
+                m2 = _plus_scaled(m2, w * zeta[k], q2)
+                t = _plus_scaled(t, w, q3)
+                energy += w * (w_in * psi_in + w_sh * psi_sh)
+            m1, m2, t = through_renormalisation(dd1, dd2, u, n, m1, m2, t)
+            store_resultants(s, N_out, M_out, T_out, n1, n2, m1, m2, t)
+            energy_out[s] = energy
 
 
-@njit(inline="always", cache=True)
-def _chain_rule_through_renormalisation(s, dd, u, n, M, T):
-    """Map M^_a, T^ (conjugate to u_,a and u) in place to M_a, T (conjugate to d_,a and d_s)."""
-    t_hat0, t_hat1, t_hat2 = T[s, 0], T[s, 1], T[s, 2]
-    u_t = u[0] * t_hat0 + u[1] * t_hat1 + u[2] * t_hat2
-    t0 = (t_hat0 - u_t * u[0]) / n
-    t1 = (t_hat1 - u_t * u[1]) / n
-    t2 = (t_hat2 - u_t * u[2]) / n
-    for a in range(2):
-        m0, m1, m2 = M[s, a, 0], M[s, a, 1], M[s, a, 2]
-        u_m = u[0] * m0 + u[1] * m1 + u[2] * m2
-        u_d = u[0] * dd[a, 0] + u[1] * dd[a, 1] + u[2] * dd[a, 2]
-        pm0, pm1, pm2 = m0 - u_m * u[0], m1 - u_m * u[1], m2 - u_m * u[2]  # P M^_a
-        pd0, pd1, pd2 = dd[a, 0] - u_d * u[0], dd[a, 1] - u_d * u[1], dd[a, 2] - u_d * u[2]  # P d_,a
-        m_pd = m0 * pd0 + m1 * pd1 + m2 * pd2
-        n2 = n * n
-        t0 -= (u_d * pm0 + u_m * pd0 + m_pd * u[0]) / n2
-        t1 -= (u_d * pm1 + u_m * pd1 + m_pd * u[1]) / n2
-        t2 -= (u_d * pm2 + u_m * pd2 + m_pd * u[2]) / n2
-        M[s, a, 0] = pm0 / n
-        M[s, a, 1] = pm1 / n
-        M[s, a, 2] = pm2 / n
-    T[s, 0] = t0
-    T[s, 1] = t1
-    T[s, 2] = t2
+@njit(cache=True)
+def _add_entry(f, h, s, a1, a2, p, N, M, T):
+    """f + N_1 phi_I,1 + N_2 phi_I,2 and h + M_1 phi_I,1 + M_2 phi_I,2 + T phi_I for one support entry."""
+    f = (
+        f[0] + (N[s, 0, 0] * a1 + N[s, 1, 0] * a2),
+        f[1] + (N[s, 0, 1] * a1 + N[s, 1, 1] * a2),
+        f[2] + (N[s, 0, 2] * a1 + N[s, 1, 2] * a2),
+    )
+    h = (
+        h[0] + (M[s, 0, 0] * a1 + M[s, 1, 0] * a2 + T[s, 0] * p),
+        h[1] + (M[s, 0, 1] * a1 + M[s, 1, 1] * a2 + T[s, 1] * p),
+        h[2] + (M[s, 0, 2] * a1 + M[s, 1, 2] * a2 + T[s, 2] * p),
+    )
+    return f, h
+
+
+@njit(cache=True)
+def _store_nodal(i, f, h, force_out, h_out):
+    for c in range(3):
+        force_out[i, c] = f[c]
+        h_out[i, c] = h[c]
+
+
+@njit(parallel=True, cache=True)
+def gather_nodal_forces(node_indptr, node_sp, node_weights, N, M, T, force_out, h_out):
+    """Gather over each node's support entries, stored contiguously per node (:func:`node_supports`):
+    ``force_out`` (Nn, 3) = f_I (N), ``h_out`` (Nn, 3) = h_I (N m, conjugate to the director)."""
+    for i in prange(node_indptr.shape[0] - 1):
+        f = h = (0.0, 0.0, 0.0)
+        for k in range(node_indptr[i], node_indptr[i + 1]):
+            f, h = _add_entry(f, h, node_sp[k], node_weights[k, 0], node_weights[k, 1], node_weights[k, 2], N, M, T)
+        _store_nodal(i, f, h, force_out, h_out)
 
 
 @njit(parallel=True, cache=True)
 def nodal_internal_forces(node_indptr, node_entries, entry_sp, phi, dphi, N, M, T, force_out, h_out):
-    """Gather over each node's support entries: ``force_out`` (Nn, 3) = f_I (N), ``h_out`` (Nn, 3) = h_I
-    (N m, conjugate to the director)."""
-    n_nodes = node_indptr.shape[0] - 1
-    for i in prange(n_nodes):
-        f0 = f1 = f2 = 0.0
-        h0 = h1 = h2 = 0.0
+    """:func:`gather_nodal_forces` through the entry indices of :func:`transpose_supports`, with phi and
+    dphi in stress-point order (the same sums in the same order)."""
+    for i in prange(node_indptr.shape[0] - 1):
+        f = h = (0.0, 0.0, 0.0)
         for k in range(node_indptr[i], node_indptr[i + 1]):
             e = node_entries[k]
-            s = entry_sp[e]
-            a1 = dphi[e, 0]
-            a2 = dphi[e, 1]
-            f0 += N[s, 0, 0] * a1 + N[s, 1, 0] * a2
-            f1 += N[s, 0, 1] * a1 + N[s, 1, 1] * a2
-            f2 += N[s, 0, 2] * a1 + N[s, 1, 2] * a2
-            h0 += M[s, 0, 0] * a1 + M[s, 1, 0] * a2 + T[s, 0] * phi[e]
-            h1 += M[s, 0, 1] * a1 + M[s, 1, 1] * a2 + T[s, 1] * phi[e]
-            h2 += M[s, 0, 2] * a1 + M[s, 1, 2] * a2 + T[s, 2] * phi[e]
-        force_out[i, 0] = f0
-        force_out[i, 1] = f1
-        force_out[i, 2] = f2
-        h_out[i, 0] = h0
-        h_out[i, 1] = h1
-        h_out[i, 2] = h2
+            f, h = _add_entry(f, h, entry_sp[e], dphi[e, 0], dphi[e, 1], phi[e], N, M, T)
+        _store_nodal(i, f, h, force_out, h_out)
 
 
 def local_reference_maps(J0_inverse: np.ndarray, frame: np.ndarray) -> np.ndarray:
@@ -266,6 +339,18 @@ def transpose_supports(indptr: np.ndarray, nodes: np.ndarray, n_nodes: int):
     node_indptr = np.zeros(n_nodes + 1, dtype=np.int64)
     np.cumsum(np.bincount(nodes, minlength=n_nodes), out=node_indptr[1:])
     return node_indptr, node_entries.astype(np.int64), entry_sp.astype(np.int64)
+
+
+def node_supports(indptr: np.ndarray, nodes: np.ndarray, phi: np.ndarray, dphi: np.ndarray, n_nodes: int):
+    """The transposed supports with their shape functions copied in node order, for
+    :func:`gather_nodal_forces`: (node_indptr (Nn+1,), node_sp (nnz,), node_weights (nnz, 3) =
+    (phi_I,1, phi_I,2, phi_I)), each node's entries in ascending stress-point order. The gather then reads
+    memory contiguously; a copy, so it must be rebuilt whenever phi or dphi change."""
+    node_indptr, node_entries, entry_sp = transpose_supports(indptr, nodes, n_nodes)
+    node_weights = np.empty((node_entries.shape[0], 3))
+    node_weights[:, :2] = dphi[node_entries]
+    node_weights[:, 2] = phi[node_entries]
+    return node_indptr, entry_sp[node_entries], node_weights
 
 
 def gauss_thickness_points(thickness: float, count: int = 2) -> tuple[np.ndarray, np.ndarray]:
