@@ -14,9 +14,11 @@ steps a tiny cylinder to JIT-compile (or load from cache) every kernel, reads it
 (the baseline), then builds the measured cylinder with ``geometry.cylinder`` and
 ``model_from_surface``, timing the set-up phases apart (the surface; the supports and the MLS, by
 wrapping ``stress_point_supports`` and ``mls_shape_functions`` during the call; the rest of the call,
-"model": reference Jacobians, transposed supports), steps it 3 times as a warm-up and times ``--steps`` steps
-with ``time.perf_counter``. Reported: nodes, stress points, steps, wall time, ms per step,
-node-steps/s, stress-point-steps/s, peak RSS (``ru_maxrss``, set-up included),
+"model": reference Jacobians, node-ordered supports), steps it 3 times as a warm-up and times ``--steps`` steps
+with ``time.perf_counter`` (wall) and ``time.process_time`` (CPU of the process: with 1 thread it counts
+the solver's time only, not the time other processes on the machine take from it). Reported: nodes,
+stress points, steps, wall time, ms per step (wall and CPU), node-steps/s, stress-point-steps/s, peak
+RSS (``ru_maxrss``, set-up included),
 (peak RSS - baseline) / nodes, and the same per node from the RSS left after the steps (the peak is
 set by the set-up's temporaries).
 
@@ -125,9 +127,10 @@ def single(n_theta: int, n_z: int, steps: int) -> dict:
     model, state, setup = build(n_theta, n_z)
     nn, ns = model.n_nodes, model.n_stress_points
     advance(model, state, WARMUP_STEPS)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     advance(model, state, steps)
     wall = time.perf_counter() - start
+    cpu = time.process_time() - cpu_start
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # kB on Linux
     after = fluid_throughput.rss_now_bytes()
     return {
@@ -141,6 +144,8 @@ def single(n_theta: int, n_z: int, steps: int) -> dict:
         "setup_s": setup,
         "wall_s": wall,
         "ms_per_step": 1e3 * wall / steps,
+        "cpu_s": cpu,
+        "cpu_ms_per_step": 1e3 * cpu / steps,
         "node_steps_per_s": nn * steps / wall,
         "sp_steps_per_s": ns * steps / wall,
         "peak_rss_bytes": peak,
@@ -195,12 +200,15 @@ def print_shell(r: dict) -> None:
                        for key, name in [("surface", "surface"), ("supports", "supports"), ("mls", "MLS"),
                                          ("model", "model")])
     print(f"set-up: {phases}, total {sum(s.values()):.2f} s")
-    print(f"{'steps':>6} {'wall s':>8} {'ms/step':>8} {'node-steps/s':>13} {'SP-steps/s':>11} "
+    print(f"{'steps':>6} {'wall s':>8} {'ms/step':>8} {'CPU ms/step':>12} {'node-steps/s':>13} {'SP-steps/s':>11} "
           f"{'peak RSS MiB':>13} {'bytes/node':>11}")
     print(
-        f"{r['steps']:>6} {r['wall_s']:>8.2f} {r['ms_per_step']:>8.1f} {r['node_steps_per_s']:>13.3e} "
-        f"{r['sp_steps_per_s']:>11.3e} {r['peak_rss_bytes'] / 2**20:>13.0f} {r['bytes_per_node']:>11.0f}"
+        f"{r['steps']:>6} {r['wall_s']:>8.2f} {r['ms_per_step']:>8.1f} {r['cpu_ms_per_step']:>12.1f} "
+        f"{r['node_steps_per_s']:>13.3e} {r['sp_steps_per_s']:>11.3e} {r['peak_rss_bytes'] / 2**20:>13.0f} "
+        f"{r['bytes_per_node']:>11.0f}"
     )
+    print(f"CPU ms/step: process CPU time over the steps (all numba threads); node-steps/s from the wall time "
+          f"({r['nodes'] * 1e3 / r['cpu_ms_per_step']:.3e} node-steps per CPU second)")
     print(f"bytes/node = (peak RSS - RSS after compiling, before building the case) / nodes; "
           f"baseline {r['baseline_rss_bytes'] / 2**20:.0f} MiB; RSS after the steps "
           f"{r['rss_after_bytes'] / 2**20:.0f} MiB "
