@@ -99,7 +99,7 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
     for j, load in enumerate(shell.loads):
         mask = select_nodes(X, load, f"{key}.loads[{j}]")
         ramp = Ramp(tuple(t for t, _ in load.ramp), tuple(r for _, r in load.ramp))
-        loads.append(make_load(load.name, load.kind, load.value, mask, surface.area, ramp))
+        loads.append(make_load(load.name, load.kind, load.value, mask, model.area, ramp))
     velocity = np.zeros((len(X), 3)) if shell.velocity is None else np.tile(np.asarray(shell.velocity), (len(X), 1))
     velocity[fixed[:, :3]] = prescribed[fixed[:, :3]]
     state = initial_state(model, velocity)

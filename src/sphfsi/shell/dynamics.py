@@ -31,13 +31,13 @@ from scipy.spatial import cKDTree
 
 from .corotational import corotational_resultants
 from .internal_forces import (
+    gather_nodal_forces,
     gauss_thickness_points,
     lobatto_thickness_points,
     local_reference_maps,
-    nodal_internal_forces,
+    node_supports,
     reference_jacobians,
     stress_point_resultants,
-    transpose_supports,
 )
 
 
@@ -71,6 +71,7 @@ class ShellModel:
     fixed: np.ndarray  # (Nn, 6) bool: translations x, y, z then rotations x, y, z
     damping: float = 0.0  # 1/s
     constitutive: str = "svk"  # "svk" (path A, total) or "corotational" (path B, incremental)
+    area: np.ndarray | None = None  # node areas A_I (m^2): m_I = rho t A_I, and the loads' areas
 
     @property
     def n_nodes(self) -> int:
@@ -107,8 +108,6 @@ def make_shell_model(
 ) -> ShellModel:
     """Masses m_I = rho t A_I, scaled rotary inertias, thickness points and reference Jacobians.
     Non-physical material data raise :class:`sphfsi.errors.CaseError` naming the quantity."""
-    from .internal_forces import node_supports
-
     check_material(young=young, poisson=poisson, density=density, thickness=thickness)
     if constitutive not in ("svk", "corotational"):
         raise ValueError(f"constitutive must be 'svk' or 'corotational', got {constitutive!r}")
@@ -127,7 +126,7 @@ def make_shell_model(
         transposed=node_supports(indptr, nodes, phi, dphi, X.shape[0]),
         young=young, poisson=poisson, kappa=kappa, density=density, thickness=thickness, spacing=spacing,
         fixed=np.zeros((X.shape[0], 6), dtype=np.bool_) if fixed is None else fixed, damping=damping,
-        constitutive=constitutive,
+        constitutive=constitutive, area=np.asarray(node_area, dtype=float),
     )
 
 
@@ -176,8 +175,6 @@ class ShellForces:
 def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: ShellState | None = None) -> ShellForces:
     """Internal forces at (x, d). Path B advances ``state``'s stresses to (x, d) (call once per step)
     and reports as strain energy the stress work accumulated along the path."""
-    from .internal_forces import gather_nodal_forces
-
     ns, nn = model.n_stress_points, model.n_nodes
     N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.full(ns, np.nan)
     if model.constitutive == "corotational":
@@ -269,20 +266,36 @@ def model_from_surface(
     """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
     supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta (the surface's largest spacing), built
     once in the reference configuration; stress points whose MLS is not active carry no internal force.
+    Node masses and load areas are the quadrature areas (:func:`quadrature_areas`).
     The time step and the rotary-inertia scaling use the smallest node spacing (the stiffest mode)."""
     from ..mls import ACTIVE, mls_shape_functions
     from .supports import stress_point_supports
 
     h = h_over_spacing * surface.spacing
-    closest = cKDTree(surface.X).query(surface.X, k=2)[0][:, 1]
+    # the nearest other node; tied pairs (a junction's two copies of one point) are skipped
+    distance = cKDTree(surface.X).query(surface.X, k=3)[0]
+    closest = np.where(distance[:, 1] > 0.0, distance[:, 1], distance[:, 2])
     indptr, nodes, xi = stress_point_supports(surface.X, surface.patch, surface.Xs, surface.frame, surface.patch_s, 2 * h)
     mls = mls_shape_functions(indptr, xi, np.full(surface.Xs.shape[0], h), order)
     return make_shell_model(
-        surface.X, surface.N, surface.area, indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
+        surface.X, surface.N, quadrature_areas(indptr, nodes, mls.phi, surface.weight, surface.X.shape[0]),
+        indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
         surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
         thickness_points=thickness_points, thickness_rule=thickness_rule, constitutive=constitutive,
     )
+
+
+def quadrature_areas(indptr, nodes, phi, weight, n_nodes: int) -> np.ndarray:
+    """Node areas consistent with the stress-point quadrature, A_I = sum_s w_s phi_I(s) (m^2).
+
+    They sum to the surface area (the MLS functions are a partition of unity) and are the row sums of
+    the consistent mass. With them a uniform pressure and a uniform membrane stress are in discrete
+    equilibrium at every node, free edges included: on a curved shell the internal force of a uniform
+    stress sigma is sum_s w_s phi_I(s) sigma t / R = A_I sigma t / R. The areas of the surface's cells
+    (half a cell on an edge) leave a residual of about 30 % of an edge node's load there."""
+    rows = np.repeat(np.arange(indptr.shape[0] - 1), np.diff(indptr))
+    return np.bincount(nodes, phi * weight[rows], minlength=n_nodes)
 
 
 def highest_frequency(model: ShellModel, iterations: int = 40, seed: int = 0) -> float:

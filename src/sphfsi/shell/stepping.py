@@ -12,6 +12,13 @@ n is x^n, d^n at integer times and v^{n-1/2}, omega^{n-1/2} at half steps; one s
 Fixed translations take their prescribed velocity (0 unless a ``velocity`` support sets one), fixed
 rotations zero. Mass-proportional damping multiplies the kicked velocities by (1 - c dt^n).
 
+Tied nodes (a pair at one position on two patches, e.g. the rim of a tank's cap and the end ring of
+its wall) form a rigid junction: after each kick they share the velocity of their common centre of
+mass, ``v = (m_a v_a + m_b v_b) / (m_a + m_b)``, and one angular velocity, the solution of
+``(J_a P_a + J_b P_b) omega = J_a omega_a + J_b omega_b`` with ``P = I - d d^T`` (each node's rotary
+inertia acts only normal to its own director; a rotation about one node's director is a bending
+rotation of the other). Both then move and turn alike, so the junction keeps its angle.
+
 Energy budget (all in J), sampled at t^n with the synchronised velocities
 ``v^n = v^{n-1/2} + dt^{n-1/2} a^n / 2``::
 
@@ -46,6 +53,7 @@ class ShellBody:
     gravity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     prescribed_velocity: np.ndarray | None = None  # (Nn, 3), m/s, used on fixed translations
     surface: object = None  # the ShellSurface it was built on (stress-point positions for output)
+    ties: np.ndarray | None = None  # (K, 2) node pairs moving as one (default: the surface's ties)
     forces: ShellForces | None = None
     external_force: np.ndarray | None = None
     external_moment: np.ndarray | None = None
@@ -58,6 +66,9 @@ class ShellBody:
         self.external_moment = np.zeros((n, 3))
         self._damping_loss = np.zeros(n)
         self._moves_supports = bool(np.any(self.prescribed_velocity[self.model.fixed[:, :3]] != 0.0))
+        if self.ties is None:
+            self.ties = self.surface.ties if self.surface is not None else np.zeros((0, 2), dtype=np.int64)
+        self.ties = np.ascontiguousarray(self.ties, dtype=np.int64)
 
     @property
     def n_nodes(self) -> int:
@@ -117,6 +128,34 @@ def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt, damp
                 omega[i, c] *= keep
 
 
+@njit(cache=True)
+def _tie(v, omega, d, mass, inertia, fixed, prescribed, ties):
+    """Tied pairs share their centre-of-mass velocity and one angular velocity (module docstring)."""
+    for k in range(ties.shape[0]):
+        a, b = ties[k, 0], ties[k, 1]
+        total = mass[a] + mass[b]
+        for c in range(3):
+            shared = (mass[a] * v[a, c] + mass[b] * v[b, c]) / total
+            if fixed[a, c]:
+                shared = prescribed[a, c]
+            elif fixed[b, c]:
+                shared = prescribed[b, c]
+            v[a, c] = shared
+            v[b, c] = shared
+        matrix = np.empty((3, 3))
+        momentum = np.empty(3)
+        for r in range(3):
+            momentum[r] = inertia[a] * omega[a, r] + inertia[b] * omega[b, r]
+            for c in range(3):
+                unit = 1.0 if r == c else 0.0
+                matrix[r, c] = inertia[a] * (unit - d[a, r] * d[a, c]) + inertia[b] * (unit - d[b, r] * d[b, c])
+        shared_omega = np.linalg.solve(matrix, momentum)
+        for c in range(3):
+            held = fixed[a, 3 + c] or fixed[b, 3 + c]
+            omega[a, c] = 0.0 if held else shared_omega[c]
+            omega[b, c] = omega[a, c]
+
+
 def shell_advance(body: ShellBody, dt: float) -> None:
     """Phases 2-3: kick with dt^n = (dt^{n-1/2} + dt) / 2 and drift by ``dt`` = dt^{n+1/2}."""
     model, state, forces = body.model, body.state, body.forces
@@ -126,6 +165,9 @@ def shell_advance(body: ShellBody, dt: float) -> None:
         model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, dt_kick, model.damping,
         body._damping_loss,
     )
+    if len(body.ties):
+        _tie(state.v, state.omega, state.d, model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity,
+             body.ties)
     state.damping_work += float(np.sum(body._damping_loss))
     state.external_work += 0.5 * dt * _power(body, state.v, state.omega)
     _drift(state.x, state.v, state.d, state.omega, dt)
@@ -150,6 +192,8 @@ def synchronised_velocities(body: ShellBody) -> tuple[np.ndarray, np.ndarray]:
 def shell_energy(body: ShellBody) -> dict[str, float]:
     """The shell's energy budget at t^n (call between :func:`shell_forces` and :func:`shell_advance`)."""
     v, omega = synchronised_velocities(body)
+    # only the rotation normal to a director carries inertia (tied nodes share a full rotation vector)
+    omega = omega - np.einsum("ij,ij->i", omega, body.state.d)[:, None] * body.state.d
     kinetic = kinetic_energy(body.model, v, omega)
     strain = body.forces.strain_energy
     hourglass = 0.0
