@@ -128,3 +128,29 @@ def test_thread_count_leaves_results_unchanged(tmp_path):
         finals.append(load_checkpoint(out / "checkpoint.h5")[0])
     for name in finals[0]:
         assert np.array_equal(finals[0][name].view(np.uint8), finals[1][name].view(np.uint8)), name
+
+
+def test_a_mesh_file_becomes_a_shell(tmp_path):
+    """An OBJ file of a 0.4 m x 0.2 m plate (8 x 4 squares, two triangles each), named relative to the case
+    file: nodes at the 45 welded vertices, one stress point per triangle, the node areas summing to the
+    plate's area, and the clamped plate under its tip force bending downwards."""
+    i, j = np.meshgrid(np.arange(9), np.arange(5), indexing="ij")
+    points = np.stack([0.05 * i.ravel(), 0.05 * j.ravel(), np.zeros(45)], axis=1)
+    node = lambda a, b: 5 * a + b  # noqa: E731
+    triangles = [
+        tri for a in range(8) for b in range(4)
+        for tri in ((node(a, b), node(a + 1, b), node(a + 1, b + 1)), (node(a, b), node(a + 1, b + 1), node(a, b + 1)))
+    ]
+    (tmp_path / "meshes").mkdir()
+    meshio.write(tmp_path / "meshes" / "plate.obj", meshio.Mesh(points, [("triangle", np.array(triangles))]))
+    text = PLATE.replace('geometry = { kind = "plate", lx = "0.4 m", ly = "0.2 m", nx = 8, ny = 4 }',
+                         'geometry = { kind = "mesh", file = "meshes/plate.obj" }')
+    case = load_case(write_case(tmp_path, text))
+    from sphfsi.run import build_model
+
+    body = build_model(case).shells[0]
+    assert body.n_nodes == 45 and body.model.n_stress_points == 64
+    assert body.model.area.sum() == pytest.approx(0.08, rel=1e-12)
+    summary = run_case(case, tmp_path / "out", quiet=True)
+    assert summary["probes"]["tip_z"] < 0.0
+    assert summary["energy"]["max_relative_error"] < 1e-3
