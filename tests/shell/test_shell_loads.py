@@ -175,3 +175,28 @@ box = {{ min = [-0.2, -0.2, 0.299], max = [0.2, 0.2, 0.301] }}
     assert np.sum(m[wall] * uz[wall]) / m[wall].sum() == pytest.approx(centre, rel=0.05)
     ties = body.ties
     assert len(ties) == 48 and np.array_equal(x[ties[:, 0]], x[ties[:, 1]])
+
+
+def test_damped_tank_energy_budget(tmp_path):
+    """A damped, pressurised closed tube (dynamic relaxation): kinetic + strain + damped - work stays
+    within 1 % of the work done. The damping loss is taken after the tied nodes have shared their
+    velocities; counted before, it included the jump between their separately kicked velocities (the
+    constraint force) and overstated the loss: 2.9 % of the work after 1 ms here."""
+    text = HEADER.format(end="1 ms") + f"""
+[physics]
+gravity = [0, 0, 0]
+
+[[shells]]
+name = "tank"
+thickness = "3 mm"
+geometry = {{ kind = "cylinder", radius = 0.1, length = 0.3, n_theta = 24, n_z = 8, caps = "both" }}
+{STEEL}
+damping = "9600 1/s"
+
+[[shells.loads]]
+kind = "pressure"
+value = "1e5 Pa"
+"""
+    summary = run_case(load_case(write_case(tmp_path, text)), tmp_path / "out", quiet=True)
+    assert summary["energy"]["shell_damped"] > 0.1 * summary["energy"]["shell_external_work"]
+    assert summary["energy"]["max_relative_error"] < 1e-2

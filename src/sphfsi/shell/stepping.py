@@ -103,32 +103,38 @@ def shell_forces(body: ShellBody, time: float) -> float:
 
 
 @njit(parallel=True, cache=True)
-def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt, damping, loss):
-    """v += dt f/m, omega += dt mu/J (normal to d), then damped; ``loss`` = kinetic energy damped out."""
-    keep = 1.0 - damping * dt
+def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt):
+    """v += dt f/m, omega += dt mu/J (normal to d); fixed dofs take their prescribed values."""
     for i in prange(v.shape[0]):
-        vv = 0.0
         for c in range(3):
             v[i, c] = v[i, c] + dt * force[i, c] / mass[i]
             if fixed[i, c]:
                 v[i, c] = prescribed[i, c]
-            vv += v[i, c] * v[i, c] * (0.0 if fixed[i, c] else 1.0)
         dot = 0.0
         for c in range(3):
             omega[i, c] = omega[i, c] + dt * moment[i, c] / inertia[i]
             dot += omega[i, c] * d[i, c]
-        ww = 0.0
         for c in range(3):
             omega[i, c] -= dot * d[i, c]  # no drilling rotation
             if fixed[i, 3 + c]:
                 omega[i, c] = 0.0
-            ww += omega[i, c] * omega[i, c]
+
+
+@njit(parallel=True, cache=True)
+def _damp(v, omega, d, mass, inertia, fixed, keep, loss):
+    """Free velocities times ``keep``; ``loss`` = the kinetic energy that removes (rotations counted
+    normal to the director, as in the kinetic energy, so that tied nodes are not counted twice)."""
+    for i in prange(v.shape[0]):
+        vv = 0.0
+        for c in range(3):
+            if not fixed[i, c]:
+                vv += v[i, c] * v[i, c]
+                v[i, c] *= keep
+        along = omega[i, 0] * d[i, 0] + omega[i, 1] * d[i, 1] + omega[i, 2] * d[i, 2]
+        ww = omega[i, 0] ** 2 + omega[i, 1] ** 2 + omega[i, 2] ** 2 - along * along
+        for c in range(3):
+            omega[i, c] *= keep
         loss[i] = 0.5 * (1.0 - keep * keep) * (mass[i] * vv + inertia[i] * ww)
-        if damping > 0.0:
-            for c in range(3):
-                if not fixed[i, c]:
-                    v[i, c] *= keep
-                omega[i, c] *= keep
 
 
 @njit(cache=True)
@@ -165,13 +171,16 @@ def shell_advance(body: ShellBody, dt: float) -> None:
     dt_kick = 0.5 * (state.dt_previous + dt)
     _kick(
         state.v, state.omega, state.d, body.external_force - forces.force, body.external_moment - forces.moment,
-        model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, dt_kick, model.damping,
-        body._damping_loss,
+        model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, dt_kick,
     )
     if len(body.ties):
         _tie(state.v, state.omega, state.d, model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity,
              body.ties)
-    state.damping_work += float(np.sum(body._damping_loss))
+    if model.damping > 0.0:
+        # after the ties: the kicked velocities of two tied nodes differ by their constraint force
+        _damp(state.v, state.omega, state.d, model.mass, model.rotary_inertia, model.fixed,
+              1.0 - model.damping * dt_kick, body._damping_loss)
+        state.damping_work += float(np.sum(body._damping_loss))
     state.external_work += 0.5 * dt * _power(body, state.v, state.omega)
     _drift(state.x, state.v, state.d, state.omega, dt)
     state.time += dt
