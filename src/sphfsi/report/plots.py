@@ -77,15 +77,23 @@ def probe_groups(columns: list[str]) -> dict[str, list[str]]:
 
 def _plot_energy(history: dict[str, np.ndarray], path: Path) -> Path:
     t = history["time"]
-    budget = [c for c in history if c.startswith(ENERGY_PREFIX) and c != ENERGY_ERROR]
+    # Terms that stay zero the whole run (the fluid's in a shell case, say) only crowd the legend.
+    budget = [
+        c for c in history
+        if c.startswith(ENERGY_PREFIX) and c != ENERGY_ERROR and (c == ENERGY_TOTAL or np.any(history[c] != 0.0))
+    ]
     has_error = ENERGY_ERROR in history
     fig = _new_figure(4.5 if has_error else 3.5)
     if has_error:
         ax, ax_err = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
     else:
         ax, ax_err = fig.subplots(), None
-    for name in budget:
-        ax.plot(t, history[name], "--" if name == ENERGY_TOTAL else "-", label=name[len(ENERGY_PREFIX):])
+    from matplotlib import colormaps
+
+    colours = colormaps["tab20" if len(budget) > 10 else "tab10"].colors
+    for k, name in enumerate(budget):
+        ax.plot(t, history[name], "--" if name == ENERGY_TOTAL else "-", color=colours[k % len(colours)],
+                label=name[len(ENERGY_PREFIX):])
     ax.set_ylabel("energy (J)")
     if budget:
         ax.legend(loc="best", fontsize="small")
