@@ -71,13 +71,15 @@ def small_run(tmp_path_factory):
 
 
 def test_energy_budget_closes(small_run):
-    """kinetic + strain - external work stays 0 to O(dt^2): the leapfrog with trapezoidal load work."""
+    """kinetic + strain + hourglass - external work stays 0 to O(dt^2): the leapfrog with trapezoidal
+    load work."""
     out, summary = small_run
     history = read_history(out / "history.csv")
     work = history["energy_shell_external_work"]
     assert work[-1] > 0
     assert summary["energy"]["max_relative_error"] < 1e-4
-    balance = history["energy_shell_kinetic"] + history["energy_shell_strain"] - work
+    balance = history["energy_shell_kinetic"] + history["energy_shell_strain"] + history["energy_shell_hourglass"] - work
+    assert history["energy_shell_hourglass"].max() > 0.0  # the control is on by default in case files
     assert np.abs(balance).max() < 1e-4 * work.max()
 
 

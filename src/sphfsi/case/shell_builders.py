@@ -93,7 +93,7 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
     model = model_from_surface(
         surface, young=m.young, poisson=m.poisson, density=m.density, h_over_spacing=shell.h_over_spacing,
         order=shell.mls_order, fixed=fixed, damping=shell.damping, thickness_points=shell.thickness_points,
-        thickness_rule=shell.thickness_rule, constitutive=shell.constitutive,
+        thickness_rule=shell.thickness_rule, constitutive=shell.constitutive, hourglass=shell.hourglass,
     )
     loads = []
     for j, load in enumerate(shell.loads):

@@ -184,7 +184,8 @@ class Shell(Section):
     (linear, default) or 2 (quadratic: curved shells in bending lock less). ``h_over_spacing``: MLS
     smoothing length over the node spacing. ``thickness_points``: integration points through the
     thickness (Gauss or Gauss-Lobatto). ``damping`` (1/s): mass-proportional, for quasi-static runs by
-    dynamic relaxation. ``velocity``: initial velocity (m/s) of every node.
+    dynamic relaxation. ``hourglass``: coefficient beta of the hourglass control
+    (:mod:`sphfsi.shell.hourglass`; 0 turns it off). ``velocity``: initial velocity (m/s) of every node.
     """
 
     name: Name | None = None
@@ -197,6 +198,7 @@ class Shell(Section):
     thickness_points: Annotated[int, Field(strict=True, ge=1, le=10)] = 2
     thickness_rule: Literal["gauss", "lobatto"] = "gauss"
     damping: NonNegativeRate = 0.0
+    hourglass: Annotated[float, quantity("[]"), Field(ge=0.0, le=5.0)] = 0.05
     velocity: SpeedVector | None = None
     supports: tuple[Support, ...] = ()
     loads: tuple[Load, ...] = ()

@@ -72,6 +72,7 @@ class ShellModel:
     damping: float = 0.0  # 1/s
     constitutive: str = "svk"  # "svk" (path A, total) or "corotational" (path B, incremental)
     area: np.ndarray | None = None  # node areas A_I (m^2): m_I = rho t A_I, and the loads' areas
+    hourglass: object = None  # sphfsi.shell.hourglass.HourglassControl, or None
 
     @property
     def n_nodes(self) -> int:
@@ -167,6 +168,7 @@ class ShellForces:
     h: np.ndarray  # h_I (N m), conjugate to the director
     moment: np.ndarray  # d_I x h_I (N m)
     strain_energy: float
+    hourglass_energy: float = 0.0
     N: np.ndarray = field(repr=False, default=None)
     M: np.ndarray = field(repr=False, default=None)
     T: np.ndarray = field(repr=False, default=None)
@@ -185,7 +187,7 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: Shel
         )
         f, h = np.empty((nn, 3)), np.empty((nn, 3))
         gather_nodal_forces(*model.transposed, N, M, T, f, h)
-        return ShellForces(f, h, np.cross(d, h), float(np.sum(state.sp_energy)), N, M, T)
+        return _with_hourglass(model, x, d, f, h, float(np.sum(state.sp_energy)), N, M, T)
     stress_point_resultants(
         model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
         model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
@@ -193,7 +195,19 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: Shel
     )
     f, h = np.empty((nn, 3)), np.empty((nn, 3))
     gather_nodal_forces(*model.transposed, N, M, T, f, h)
-    return ShellForces(f, h, np.cross(d, h), float(np.sum(energy)), N, M, T)
+    return _with_hourglass(model, x, d, f, h, float(np.sum(energy)), N, M, T)
+
+
+def _with_hourglass(model, x, d, f, h, strain_energy, N, M, T) -> ShellForces:
+    """The forces, with those of the hourglass control (:mod:`sphfsi.shell.hourglass`) added."""
+    hourglass_energy = 0.0
+    if model.hourglass is not None:
+        from .hourglass import hourglass_forces
+
+        f_hg, h_hg, hourglass_energy = hourglass_forces(model.hourglass, x, d)
+        f += f_hg
+        h += h_hg
+    return ShellForces(f, h, np.cross(d, h), strain_energy, hourglass_energy, N, M, T)
 
 
 def stable_time_step(model: ShellModel, factor: float = 0.5) -> float:
@@ -261,12 +275,13 @@ def kinetic_energy(model: ShellModel, v: np.ndarray, omega: np.ndarray) -> float
 def model_from_surface(
     surface, *, young: float, poisson: float, density: float, h_over_spacing: float = 1.3, order: int = 1,
     fixed=None, damping: float = 0.0, thickness_points: int = 2, thickness_rule: str = "gauss",
-    constitutive: str = "svk",
+    constitutive: str = "svk", hourglass: float = 0.0,
 ) -> ShellModel:
     """A shell model on a discretised mid-surface (:class:`sphfsi.shell.surface.ShellSurface`): MLS
     supports of radius 2 h_s, h_s = ``h_over_spacing`` * Delta (the surface's largest spacing), built
     once in the reference configuration; stress points whose MLS is not active carry no internal force.
-    Node masses and load areas are the quadrature areas (:func:`quadrature_areas`).
+    Node masses and load areas are the quadrature areas (:func:`quadrature_areas`). ``hourglass`` > 0
+    adds the hourglass control of :mod:`sphfsi.shell.hourglass` with that coefficient beta.
     The time step and the rotary-inertia scaling use the smallest node spacing (the stiffest mode)."""
     from ..mls import ACTIVE, mls_shape_functions
     from .supports import stress_point_supports
@@ -277,13 +292,21 @@ def model_from_surface(
     closest = np.where(distance[:, 1] > 0.0, distance[:, 1], distance[:, 2])
     indptr, nodes, xi = stress_point_supports(surface.X, surface.patch, surface.Xs, surface.frame, surface.patch_s, 2 * h)
     mls = mls_shape_functions(indptr, xi, np.full(surface.Xs.shape[0], h), order)
-    return make_shell_model(
+    model = make_shell_model(
         surface.X, surface.N, quadrature_areas(indptr, nodes, mls.phi, surface.weight, surface.X.shape[0]),
         indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
         surface.shear_weight, mls.status == ACTIVE, young=young, poisson=poisson, density=density,
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
         thickness_points=thickness_points, thickness_rule=thickness_rule, constitutive=constitutive,
     )
+    if hourglass > 0.0:
+        from .hourglass import make_hourglass_control
+
+        model.hourglass = make_hourglass_control(
+            surface.X, surface.N, surface.patch, model.area, 2 * h, h, young=young, poisson=poisson,
+            thickness=surface.thickness, spacing=surface.spacing, beta=hourglass,
+        )
+    return model
 
 
 def quadrature_areas(indptr, nodes, phi, weight, n_nodes: int) -> np.ndarray:

@@ -27,11 +27,8 @@ Energy budget (all in J), sampled at t^n with the synchronised velocities
 ``external_work`` is the work of the loads, gravity and prescribed-velocity supports, integrated by the
 trapezoidal rule over each step: on [t^n, t^{n+1}] the power ``f_ext . v^{n+1/2}`` is taken with the
 mean of f_ext^n and f_ext^{n+1}, which is exact for the leapfrog displacement ``dt v^{n+1/2}``.
-``damped`` is the kinetic energy the damping factor removes at the kicks. No hourglass forces act yet,
-so ``hourglass`` is 0. The 2x2 + centre stress-point layout has no exact zero-energy mode, but the wide
-MLS support leaves a weak one: a deflection checkerboard w_I = (-1)^(i+j) keeps only about 1 % of its
-bending energy at h = 1.3 spacings, and a load concentrated on a line of nodes (a tied cap junction,
-a velocity prescribed on one row) can excite it.
+``damped`` is the kinetic energy the damping factor removes at the kicks; ``hourglass`` the energy of
+the hourglass control (:mod:`sphfsi.shell.hourglass`), 0 when it is off.
 """
 
 from __future__ import annotations
@@ -208,7 +205,7 @@ def shell_energy(body: ShellBody) -> dict[str, float]:
     omega = omega - np.einsum("ij,ij->i", omega, body.state.d)[:, None] * body.state.d
     kinetic = kinetic_energy(body.model, v, omega)
     strain = body.forces.strain_energy
-    hourglass = 0.0
+    hourglass = body.forces.hourglass_energy
     damped = body.state.damping_work
     work = body.state.external_work
     return {

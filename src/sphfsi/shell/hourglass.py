@@ -1,0 +1,129 @@
+"""Hourglass control of the SPH shell: a penalty on what the MLS approximation cannot see.
+
+The MLS fields seen by the stress points are smooth; a nodal pattern that alternates from node to
+node (a deflection checkerboard) is nearly invisible to them and keeps only about 1 % of its bending
+energy. The control measures, at every node I, how far the node lies from the quadratic MLS
+reconstruction of its neighbours, for positions and directors::
+
+    r_I = x_I - sum_J psi_J(X_I) x_J - r0_I,      q_I = d_I - sum_J psi_J(X_I) d_J - q0_I
+
+with psi the quadratic MLS shape functions at the nodes (same patch, same support radius as the
+stress points) and r0, q0 the residuals of the reference configuration. Quadratic reproduction makes
+r and q vanish for every rigid motion and uniform strain of a flat shell, and for uniform curvature up
+to O(k^3 dx^3) (the director of a quadratic deflection is not quadratic), so the patch tests and
+bending are untouched; the checkerboard has |r| of its own amplitude. The energy::
+
+    E_hg = 1/2 sum_I [ k_t |r_I|^2 + (k_n - k_t) (r_I . d_I)^2 + k_d |q_I|^2 ]
+
+with k_t = beta E t A_I / dx^2 (in-plane, membrane scale), k_n = beta D A_I / dx^4 (normal, bending
+scale) and k_d = beta D A_I / dx^2 (directors), D = E t^3 / (12 (1 - nu^2)), gives the forces
+f_J = sum_I (delta_IJ - psi_J(X_I)) dE/dr_I (a gather over the transposed operator) and the director
+forces likewise. The energy is reported as the hourglass energy of the budget.
+
+Curved shells have r0, q0 of order dx^3 / R^2; they are taken as fixed vectors, which is exact for
+small rotations and costs objectivity only at that order under large rotations. Strong curvature
+(k dx ~ 0.2, the full-circle roll-up on 24 cells) is stiffened: the roll-up's tip rise moves by
++1.6 % of its value at beta = 0.05 and +3.3 % at beta = 0.5; hence the small default.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+DEFAULT_BETA = 0.05  # lifts the spurious modes of a free plate; larger values stiffen strong curvature
+
+
+@dataclass
+class HourglassControl:
+    """The node-to-node reconstruction operator and the stiffnesses of one shell."""
+
+    indptr: np.ndarray  # (Nn+1,) rows I: the neighbours J and psi_J(X_I)
+    partners: np.ndarray
+    psi: np.ndarray
+    t_indptr: np.ndarray  # transposed: for each J, the rows I that contain it
+    t_rows: np.ndarray
+    t_entry: np.ndarray
+    r0: np.ndarray
+    q0: np.ndarray
+    k_t: np.ndarray
+    k_n: np.ndarray
+    k_d: np.ndarray
+
+
+def _node_frames(N: np.ndarray) -> np.ndarray:
+    """(Nn, 3, 3) frames with columns T1, T2, N (T1 from the axis least aligned with N)."""
+    axis = np.eye(3)[np.argmin(np.abs(N), axis=1)]
+    t1 = axis - np.einsum("ij,ij->i", axis, N)[:, None] * N
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return np.stack([t1, np.cross(N, t1), N], axis=2)
+
+
+@njit(parallel=True, cache=True)
+def _residuals(indptr, partners, psi, x, offset, out):
+    for i in prange(indptr.shape[0] - 1):
+        for c in range(3):
+            out[i, c] = x[i, c] - offset[i, c]
+        for e in range(indptr[i], indptr[i + 1]):
+            j = partners[e]
+            for c in range(3):
+                out[i, c] -= psi[e] * x[j, c]
+
+
+@njit(parallel=True, cache=True)
+def _transpose_gather(indptr, psi, t_indptr, t_rows, t_entry, g, out):
+    """out_J = g_J - sum_{I ∋ J} psi_J(X_I) g_I."""
+    for j in prange(t_indptr.shape[0] - 1):
+        for c in range(3):
+            out[j, c] = g[j, c]
+        for k in range(t_indptr[j], t_indptr[j + 1]):
+            i = t_rows[k]
+            w = psi[t_entry[k]]
+            for c in range(3):
+                out[j, c] -= w * g[i, c]
+
+
+def make_hourglass_control(X, N, patch, area, radius, h, *, young, poisson, thickness, spacing,
+                           beta=DEFAULT_BETA) -> HourglassControl:
+    """The control of a shell with reference nodes X, normals N, MLS support ``radius`` = 2 h (m)."""
+    from ..mls import mls_shape_functions
+    from .supports import stress_point_supports
+
+    n = X.shape[0]
+    indptr, partners, xi = stress_point_supports(X, patch, X, _node_frames(N), patch, radius)
+    mls = mls_shape_functions(indptr, xi, np.full(n, h), 2)
+    psi = np.ascontiguousarray(mls.phi)
+    rows = np.repeat(np.arange(n), np.diff(indptr))
+    order = np.argsort(partners, kind="stable")
+    t_indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(partners, minlength=n), out=t_indptr[1:])
+    r0, q0 = np.zeros((n, 3)), np.zeros((n, 3))
+    _residuals(indptr, partners, psi, X, np.zeros((n, 3)), r0)
+    _residuals(indptr, partners, psi, N, np.zeros((n, 3)), q0)
+    D = young * thickness**3 / (12.0 * (1.0 - poisson**2))
+    return HourglassControl(
+        indptr=indptr, partners=partners, psi=psi, t_indptr=t_indptr, t_rows=rows[order], t_entry=order,
+        r0=r0, q0=q0, k_t=beta * young * thickness * area / spacing**2, k_n=beta * D * area / spacing**4,
+        k_d=beta * D * area / spacing**2,
+    )
+
+
+def hourglass_forces(control: HourglassControl, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """(f, h, E_hg): forces conjugate to the positions (N) and directors (N m), and the energy (J)."""
+    n = x.shape[0]
+    r, q = np.empty((n, 3)), np.empty((n, 3))
+    _residuals(control.indptr, control.partners, control.psi, x, control.r0, r)
+    _residuals(control.indptr, control.partners, control.psi, d, control.q0, q)
+    normal = np.einsum("ij,ij->i", r, d)
+    extra = control.k_n - control.k_t
+    g_r = control.k_t[:, None] * r + (extra * normal)[:, None] * d
+    g_q = control.k_d[:, None] * q
+    f, h = np.empty((n, 3)), np.empty((n, 3))
+    _transpose_gather(control.indptr, control.psi, control.t_indptr, control.t_rows, control.t_entry, g_r, f)
+    _transpose_gather(control.indptr, control.psi, control.t_indptr, control.t_rows, control.t_entry, g_q, h)
+    h += (extra * normal)[:, None] * r  # the normal split depends on d_I
+    energy = 0.5 * float(np.sum(control.k_t * np.einsum("ij,ij->i", r, r)) + np.sum(extra * normal**2)
+                         + np.sum(control.k_d * np.einsum("ij,ij->i", q, q)))
+    return f, h, energy
