@@ -99,9 +99,9 @@ def test_forces_are_the_gradient_of_the_strain_energy(plate, seed):
     f, h, _ = plate.forces(x, d)
     dx_dir = rng.standard_normal(x.shape)
     dd_dir = rng.standard_normal(d.shape)
-    step = 1e-7
+    step = 1e-6  # central differences: truncation O(step^2), round-off of U (~1e-12 J) over 2 step
     up = plate.forces(x + step * dx_dir * 1e-3, d + step * dd_dir)[2]
     down = plate.forces(x - step * dx_dir * 1e-3, d - step * dd_dir)[2]
     numeric = (up - down) / (2 * step)
     analytic = np.sum(f * dx_dir * 1e-3) + np.sum(h * dd_dir)
-    assert analytic == pytest.approx(numeric, rel=1e-5)
+    assert analytic == pytest.approx(numeric, rel=1e-6)  # 2.8e-7 at worst over 200 seeds
