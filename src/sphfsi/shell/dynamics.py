@@ -30,6 +30,7 @@ from numba import njit, prange
 from scipy.spatial import cKDTree
 
 from .corotational import corotational_resultants
+from .hourglass import hourglass_forces, make_hourglass_control
 from .internal_forces import (
     gather_nodal_forces,
     gauss_thickness_points,
@@ -202,8 +203,6 @@ def _with_hourglass(model, x, d, f, h, strain_energy, N, M, T) -> ShellForces:
     """The forces, with those of the hourglass control (:mod:`sphfsi.shell.hourglass`) added."""
     hourglass_energy = 0.0
     if model.hourglass is not None:
-        from .hourglass import hourglass_forces
-
         f_hg, h_hg, hourglass_energy = hourglass_forces(model.hourglass, x, d)
         f += f_hg
         h += h_hg
@@ -217,21 +216,38 @@ def stable_time_step(model: ShellModel, factor: float = 0.5) -> float:
 
 
 @njit(parallel=True, cache=True)
-def _kick(v, omega, d, force, moment, mass, inertia, fixed, dt, damping):
+def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt):
+    """v += dt f/m, omega += dt mu/J (normal to d); fixed dofs take their prescribed values."""
     for i in prange(v.shape[0]):
         for c in range(3):
-            v[i, c] = (v[i, c] + dt * force[i, c] / mass[i]) * (1.0 - damping * dt)
+            v[i, c] = v[i, c] + dt * force[i, c] / mass[i]
+            if fixed[i, c]:
+                v[i, c] = prescribed[i, c]
         dot = 0.0
         for c in range(3):
-            omega[i, c] = (omega[i, c] + dt * moment[i, c] / inertia[i]) * (1.0 - damping * dt)
+            omega[i, c] = omega[i, c] + dt * moment[i, c] / inertia[i]
             dot += omega[i, c] * d[i, c]
         for c in range(3):
             omega[i, c] -= dot * d[i, c]  # no drilling rotation
-        for c in range(3):
-            if fixed[i, c]:
-                v[i, c] = 0.0
             if fixed[i, 3 + c]:
                 omega[i, c] = 0.0
+
+
+@njit(parallel=True, cache=True)
+def _damp(v, omega, d, mass, inertia, fixed, keep, loss):
+    """Free velocities times ``keep``; ``loss`` = the kinetic energy that removes (rotations counted
+    normal to the director, as in the kinetic energy, so that tied nodes are not counted twice)."""
+    for i in prange(v.shape[0]):
+        vv = 0.0
+        for c in range(3):
+            if not fixed[i, c]:
+                vv += v[i, c] * v[i, c]
+                v[i, c] *= keep
+        along = omega[i, 0] * d[i, 0] + omega[i, 1] * d[i, 1] + omega[i, 2] * d[i, 2]
+        ww = omega[i, 0] ** 2 + omega[i, 1] ** 2 + omega[i, 2] ** 2 - along * along
+        for c in range(3):
+            omega[i, c] *= keep
+        loss[i] = 0.5 * (1.0 - keep * keep) * (mass[i] * vv + inertia[i] * ww)
 
 
 @njit(parallel=True, cache=True)
@@ -259,7 +275,13 @@ def step(model: ShellModel, state: ShellState, dt: float, external_force=None, e
     f = -forces.force if external_force is None else external_force - forces.force
     mu = -forces.moment if external_moment is None else external_moment - forces.moment
     kick = 0.5 * dt if state.step == 0 else dt
-    _kick(state.v, state.omega, state.d, f, mu, model.mass, model.rotary_inertia, model.fixed, kick, model.damping)
+    _kick(state.v, state.omega, state.d, f, mu, model.mass, model.rotary_inertia, model.fixed,
+          np.zeros((model.n_nodes, 3)), kick)
+    if model.damping > 0.0:
+        loss = np.empty(model.n_nodes)
+        _damp(state.v, state.omega, state.d, model.mass, model.rotary_inertia, model.fixed,
+              1.0 - model.damping * kick, loss)
+        state.damping_work += float(np.sum(loss))
     _drift(state.x, state.v, state.d, state.omega, dt)
     state.time += dt
     state.step += 1
@@ -300,8 +322,6 @@ def model_from_surface(
         thickness_points=thickness_points, thickness_rule=thickness_rule, constitutive=constitutive,
     )
     if hourglass > 0.0:
-        from .hourglass import make_hourglass_control
-
         model.hourglass = make_hourglass_control(
             surface.X, surface.N, surface.patch, model.area, 2 * h, h, young=young, poisson=poisson,
             thickness=surface.thickness, spacing=surface.spacing, beta=hourglass,

@@ -33,6 +33,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from ..mls import mls_shape_functions
+from .supports import stress_point_supports
+
 DEFAULT_BETA = 0.05  # lifts the spurious modes of a free plate; larger values stiffen strong curvature
 
 
@@ -88,9 +91,6 @@ def _transpose_gather(indptr, psi, t_indptr, t_rows, t_entry, g, out):
 def make_hourglass_control(X, N, patch, area, radius, h, *, young, poisson, thickness, spacing,
                            beta=DEFAULT_BETA) -> HourglassControl:
     """The control of a shell with reference nodes X, normals N, MLS support ``radius`` = 2 h (m)."""
-    from ..mls import mls_shape_functions
-    from .supports import stress_point_supports
-
     n = X.shape[0]
     indptr, partners, xi = stress_point_supports(X, patch, X, _node_frames(N), patch, radius)
     mls = mls_shape_functions(indptr, xi, np.full(n, h), 2)

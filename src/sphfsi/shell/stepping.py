@@ -38,7 +38,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from .dynamics import ShellForces, ShellModel, ShellState, _drift, internal_forces, kinetic_energy, stable_time_step
+from .dynamics import (
+    ShellForces,
+    ShellModel,
+    ShellState,
+    _damp,
+    _drift,
+    _kick,
+    internal_forces,
+    kinetic_energy,
+    stable_time_step,
+)
 from .loads import external_loads
 
 
@@ -97,41 +107,6 @@ def shell_forces(body: ShellBody, time: float) -> float:
     # The trapezoid of [t^{n-1}, t^n] closes with the forces at t^n and v^{n-1/2}.
     state.external_work += 0.5 * state.dt_previous * _power(body, state.v, state.omega)
     return stable_time_step(model)
-
-
-@njit(parallel=True, cache=True)
-def _kick(v, omega, d, force, moment, mass, inertia, fixed, prescribed, dt):
-    """v += dt f/m, omega += dt mu/J (normal to d); fixed dofs take their prescribed values."""
-    for i in prange(v.shape[0]):
-        for c in range(3):
-            v[i, c] = v[i, c] + dt * force[i, c] / mass[i]
-            if fixed[i, c]:
-                v[i, c] = prescribed[i, c]
-        dot = 0.0
-        for c in range(3):
-            omega[i, c] = omega[i, c] + dt * moment[i, c] / inertia[i]
-            dot += omega[i, c] * d[i, c]
-        for c in range(3):
-            omega[i, c] -= dot * d[i, c]  # no drilling rotation
-            if fixed[i, 3 + c]:
-                omega[i, c] = 0.0
-
-
-@njit(parallel=True, cache=True)
-def _damp(v, omega, d, mass, inertia, fixed, keep, loss):
-    """Free velocities times ``keep``; ``loss`` = the kinetic energy that removes (rotations counted
-    normal to the director, as in the kinetic energy, so that tied nodes are not counted twice)."""
-    for i in prange(v.shape[0]):
-        vv = 0.0
-        for c in range(3):
-            if not fixed[i, c]:
-                vv += v[i, c] * v[i, c]
-                v[i, c] *= keep
-        along = omega[i, 0] * d[i, 0] + omega[i, 1] * d[i, 1] + omega[i, 2] * d[i, 2]
-        ww = omega[i, 0] ** 2 + omega[i, 1] ** 2 + omega[i, 2] ** 2 - along * along
-        for c in range(3):
-            omega[i, c] *= keep
-        loss[i] = 0.5 * (1.0 - keep * keep) * (mass[i] * vv + inertia[i] * ww)
 
 
 @njit(cache=True)
