@@ -79,6 +79,85 @@ point = [0.2, 0.1, 0]
 
 def test_internal_pressure_expands_a_cylinder(tmp_path):
     radius, thickness, pressure, young = 0.1, 0.001, 1e5, 210e9
+    text = HEADER.format(end="3 ms") + f"""
+[physics]
+gravity = [0, 0, 0]
+
+[[shells]]
+name = "tube"
+thickness = "{thickness} m"
+geometry = {{ kind = "cylinder", radius = {radius}, length = 0.2, n_theta = 32, n_z = 8 }}
+{STEEL}
+damping = "20000 1/s"
+
+[[shells.loads]]
+kind = "pressure"
+value = "{pressure} Pa"
+
+[[probes]]
+name = "middle"
+kind = "shell_displacement"
+shell = "tube"
+point = [{radius}, 0, 0.1]
+
+[[probes]]
+name = "end"
+kind = "shell_displacement"
+shell = "tube"
+point = [{radius}, 0, 0.2]
+"""
+    summary = run_case(load_case(write_case(tmp_path, text)), tmp_path / "out", quiet=True)
+    exact = pressure * radius**2 / (young * thickness)
+    assert summary["probes"]["middle_x"] == pytest.approx(exact, rel=0.01)
+    assert summary["probes"]["end_x"] == pytest.approx(exact, rel=0.05)
+
+
+def test_prescribed_velocity_drives_a_compression_front(tmp_path):
+    young, poisson, density, thickness, speed = 210e9, 0.3, 7850.0, 0.01, 1.0
+    text = HEADER.format(end="0.1 ms") + f"""
+[physics]
+gravity = [0, 0, 0]
+
+[[shells]]
+name = "strip"
+thickness = "{thickness} m"
+geometry = {{ kind = "plate", lx = "1 m", ly = "0.05 m", nx = 80, ny = 2 }}
+{STEEL}
+
+[[shells.supports]]
+kind = "velocity"
+velocity = [{speed}, 0, 0]
+box = {{ min = [0, 0, 0], max = [0.0325, 0.05, 0] }}
+
+[[shells.supports]]
+kind = "fixed"
+dofs = ["uy", "uz", "rx", "ry", "rz"]
+box = {{ min = [0, 0, 0], max = [1, 0.05, 0] }}
+"""
+    case = load_case(write_case(tmp_path, text))
+    summary = run_case(case, tmp_path / "out", quiet=True)
+    c = np.sqrt(young / (density * (1 - poisson**2)))
+    front = c * summary["end_time"]
+    # the final state, rebuilt from the checkpoint, sampled behind the front
+    model = build_model(case)
+    _load_checkpoint(tmp_path / "out" / "checkpoint.h5", model)
+    compute_forces(model, None)
+    body = model.shells[0]
+    x = stress_point_positions(body)[:, 0]
+    behind = (x > 0.2 * front) & (x < 0.8 * front)
+    n11 = stress_point_fields(body)["membrane_force"][behind, 0]
+    assert n11.mean() == pytest.approx(-density * c * speed * thickness, rel=0.05)
+    assert summary["energy"]["max_relative_error"] < 1e-3
+
+
+
+def test_a_tied_cap_pulls_its_tube_along(tmp_path):
+    """A closed steel tube pulled by a traction on its top cap alone (dead load F, no gravity). The
+    centre of mass of the whole body moves by F T^2 / (2 M) whatever the internal forces (the ties
+    share momentum, they do not create it); after T = 3 ms, 55 axial wave transits and about 5 periods
+    of the cap's bending, the tube wall, which the cap can pull only through the tied junction,
+    follows the centre of mass to within 5 % (the rest is the cap's own bulge), and each tied pair
+    stays at one point."""
     text = closed_tube("3 ms", """
 [[shells.loads]]
 kind = "traction"
