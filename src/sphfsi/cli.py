@@ -27,6 +27,8 @@ from sphfsi.errors import CaseError
 DEFAULT_CASE = "dam-break-2d"
 # The resolved case that a run writes into its output folder; --restart reads it back.
 RUN_CASE_FILE = "case.toml"
+# The largest node spacing, in bending lengths of a curved shell, that still resolves its edge layers.
+BENDING_RESOLUTION = 0.5
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -121,6 +123,12 @@ def _check(args) -> None:
             f"  {name:<{width}}  {shell['nodes']:>10d} nodes, {shell['stress_points']} stress points, "
             f"stable step {shell['stable_dt']:.6g} s, rotary inertia scaled by {shell['rotary_inertia_scaling']:.3g}"
         )
+        if shell["spacing_over_bending_length"] > BENDING_RESOLUTION:
+            print(
+                f"  note: {name}: node spacing = {shell['spacing_over_bending_length']:.2g} bending lengths "
+                f"({shell['bending_length']:.3g} m): bending layers at edges and junctions are not resolved, "
+                f"expect an odd-even ripple along the shell (aim for <= {BENDING_RESOLUTION})"
+            )
     print(f"stable time step {info['stable_dt']:.6g} s")
 
 

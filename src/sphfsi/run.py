@@ -21,6 +21,7 @@ from .particles import FLUID, ParticleSet, make_particles
 from .probes import AXES, Probe, sample_probes, shell_displacement
 from .shell.dynamics import rotary_inertia_scaling, stable_time_step
 from .shell.stepping import shell_advance, shell_energy, shell_forces
+from .shell.surface import largest_curvature
 
 CHECKPOINT = "checkpoint.h5"
 ENERGY_COLUMNS = [
@@ -153,8 +154,21 @@ def shell_info(model: Model) -> dict[str, dict]:
             "smallest_node_spacing": m.spacing,
             "stable_dt": stable_time_step(m),
             "rotary_inertia_scaling": rotary_inertia_scaling(m.spacing, m.thickness, m.poisson, m.kappa),
+            **_bending_resolution(body),
         }
     return info
+
+
+def _bending_resolution(body) -> dict:
+    """The bending length of a curved shell, l = sqrt(R t) / (3 (1 - nu^2))^(1/4) at its smallest radius
+    of curvature R, over which edge loads, supports and junctions decay; its node spacing must resolve it
+    (about 0.5 l or finer, README "Shells"). Flat shells: None and 0."""
+    curvature = largest_curvature(body.surface) if body.surface is not None else 0.0
+    if curvature == 0.0:
+        return {"bending_length": None, "spacing_over_bending_length": 0.0}
+    m = body.model
+    length = math.sqrt(m.thickness / curvature) / (3.0 * (1.0 - m.poisson**2)) ** 0.25
+    return {"bending_length": length, "spacing_over_bending_length": body.surface.spacing / length}
 
 
 def check_case(case) -> dict:

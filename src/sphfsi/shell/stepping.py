@@ -161,7 +161,8 @@ def shell_advance(body: ShellBody, dt: float) -> None:
 
 
 def synchronised_velocities(body: ShellBody) -> tuple[np.ndarray, np.ndarray]:
-    """(v^n, omega^n) = the half-step velocities advanced by dt^{n-1/2} / 2 with the forces at t^n."""
+    """(v^n, omega^n) = the half-step velocities advanced by dt^{n-1/2} / 2 with the forces at t^n, then
+    tied."""
     model, state, forces = body.model, body.state, body.forces
     half = 0.5 * state.dt_previous
     v = state.v + half * (body.external_force - forces.force) / model.mass[:, None]
@@ -170,6 +171,10 @@ def synchronised_velocities(body: ShellBody) -> tuple[np.ndarray, np.ndarray]:
     fixed = model.fixed
     v[fixed[:, :3]] = body.prescribed_velocity[fixed[:, :3]]
     omega[fixed[:, 3:]] = 0.0
+    if len(body.ties):
+        # the half kick, like the whole one, is followed by the ties: their constraint forces are not
+        # in the forces, and without them two tied nodes would seem to fly apart
+        _tie(v, omega, state.d, model.mass, model.rotary_inertia, fixed, body.prescribed_velocity, body.ties)
     return v, omega
 
 

@@ -123,3 +123,19 @@ def join(parts: list[ShellSurface], ties: np.ndarray) -> ShellSurface:
         spacing=max(p.spacing for p in parts),
         thickness=parts[0].thickness,
     )
+
+
+def largest_curvature(surface: ShellSurface, neighbours: int = 8) -> float:
+    """The largest normal curvature of the reference surface, 1/m (0 for flat shells).
+
+    Estimated from each node's nearest neighbours on its own patch as |N_J - N_I| / |X_J - X_I|, which
+    is exact (1/R) between two nodes of one circle of a cylinder or sphere of radius R.
+    """
+    from scipy.spatial import cKDTree
+
+    k = min(neighbours + 1, surface.n_nodes)
+    distance, index = cKDTree(surface.X).query(surface.X, k=k)
+    same = (surface.patch[index] == surface.patch[:, None]) & (distance > 0.0)
+    turn = np.linalg.norm(surface.N[index] - surface.N[:, None, :], axis=2)
+    curvature = np.where(same, turn / np.where(distance > 0.0, distance, 1.0), 0.0)
+    return float(curvature.max()) if curvature.size else 0.0
