@@ -127,7 +127,7 @@ def _check(args) -> None:
             print(
                 f"  note: {name}: node spacing = {shell['spacing_over_bending_length']:.2g} bending lengths "
                 f"({shell['bending_length']:.3g} m): bending layers at edges and junctions are not resolved, "
-                f"expect an odd-even ripple along the shell (aim for <= {BENDING_RESOLUTION})"
+                f"expect an odd-even ripple along the shell (aim for <= {BENDING_RESOLUTION}; mls_order = 2 helps)"
             )
     print(f"stable time step {info['stable_dt']:.6g} s")
 

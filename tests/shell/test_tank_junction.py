@@ -20,10 +20,15 @@ cells      ratio  mid-wall  head bulge (Mindlin)   wall, z >= 1/beta
 48 x 24    0.53   +1.1 %    +2.3 %                 0.21 w_inf
 64 x 32    0.41   +0.1 %    -0.2 %                 0.13 w_inf
 96 x 48    0.27   -0.1 %    -0.0 %                 0.026 w_inf
+48 x 24 *  0.53   -0.0 %    +1.4 %                 0.029 w_inf
+32 x 12 *  1.0    -1.0 %                           0.20 w_inf
 =========  =====  ========  =====================  ====================
 
+(* quadratic MLS, ``mls_order = 2``: the same step cost, a much better junction.)
+
 The error left near the junction is an odd-even ripple that decays away from it and halves with the
-spacing; the first ring inside the wall is off by 0.37 / 0.19 w_inf at 64 / 96 cells. Unresolved (3 mm
+spacing; the first ring inside the wall is off by 0.37 / 0.19 w_inf at 64 / 96 cells (linear MLS),
+0.06 w_inf at 48 cells (quadratic). Unresolved (3 mm
 wall at 32 x 12 cells, spacing 1.85 bending lengths) the ripple runs along the whole wall and the
 mid-wall expansion is several times the membrane value.
 """
@@ -42,7 +47,7 @@ R, L, T, P = 0.1, 0.3, 0.01, 1e5
 STEEL = CappedCylinder(radius=R, thickness=T, young=210e9, poisson=0.3, pressure=P)
 
 
-def tank(n_theta: int, n_z: int) -> str:
+def tank(n_theta: int, n_z: int, mls_order: int = 1) -> str:
     return f"""
 [case]
 name = "pressurised-tank"
@@ -63,6 +68,7 @@ thickness = "{T * 1e3:g} mm"
 geometry = {{ kind = "cylinder", radius = {R}, length = {L}, n_theta = {n_theta}, n_z = {n_z}, caps = "both" }}
 material = {{ young = "210 GPa", poisson = 0.3, density = "7850 kg/m^3" }}
 damping = "32000 1/s"
+mls_order = {mls_order}
 
 [[shells.loads]]
 kind = "pressure"
@@ -71,9 +77,9 @@ ramp = [[0, 0], ["0.3 ms", 1]]
 """
 
 
-def relaxed_tank(tmp_path, n_theta, n_z):
+def relaxed_tank(tmp_path, n_theta, n_z, mls_order=1):
     """(wall ring heights z, mean radial displacement per ring, head centre deflection, summary)."""
-    case = load_case(write_case(tmp_path, tank(n_theta, n_z)))
+    case = load_case(write_case(tmp_path, tank(n_theta, n_z, mls_order)))
     summary = run_case(case, tmp_path / "out", quiet=True)
     body = build_model(case).shells[0]
     X = body.model.X
@@ -140,6 +146,22 @@ def test_pressurised_tank_wall_and_heads(tmp_path):
     # the largest spacing is the heads' ring step R / 10 (the wall's is 2 pi R / 64 = 0.98 R / 10)
     info = check_case(load_case(write_case(tmp_path, tank(64, 32), "again.toml")))["shells"]["tank"]
     assert info["spacing_over_bending_length"] == pytest.approx(R / 10 * STEEL.beta, rel=1e-9)
+
+
+def test_quadratic_mls_resolves_the_junction(tmp_path):
+    """Quadratic MLS (``mls_order = 2``) at 48 x 24 cells (spacing 0.53 bending lengths): the wall within
+    0.05 w_inf of the edge solution from one bending length on and 0.1 w_inf at the first ring, the
+    mid-wall within 0.5 %, the heads (8 rings of triangles) within 2 %; linear MLS needs twice as many
+    cells for that wall."""
+    rings, expansion, bulge, summary = relaxed_tank(tmp_path, 48, 24, mls_order=2)
+    w_inf = STEEL.membrane_expansion
+    distance = np.minimum(rings, L - rings)
+    error = np.abs(expansion - STEEL.wall_expansion(distance))
+    assert np.max(error[distance >= 1 / STEEL.beta]) < 0.05 * w_inf
+    assert np.max(error) < 0.1 * w_inf
+    assert expansion[np.argmin(np.abs(rings - 0.5 * L))] == pytest.approx(w_inf, rel=0.005)
+    assert bulge == pytest.approx(float(STEEL.head_deflection(0.0)), rel=0.02)
+    assert summary["energy"]["max_relative_error"] < 1e-2
 
 
 @pytest.mark.slow
