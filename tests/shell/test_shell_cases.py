@@ -33,6 +33,8 @@ BAD = [
      "error: shells[0].loads[0].value: a force is a vector of 3 components"),
     (PLATE.replace('value = ["0 N", "0 N", "-100 N"]', 'value = ["0 N", "0 N", "-100 Pa"]'),
      "error: shells[0].loads[0].value: expected a force such as '10 N'"),
+    (PLATE.replace('value = ["0 N", "0 N", "-100 N"]', 'value = ["0 N", true, "-100 N"]'),
+     "error: shells[0].loads[0].value: expected quantities such as '100 N'"),
     (PLATE.replace('kind = "clamped"', 'kind = "symmetry"').replace("normal = [1, 0, 0] }\n\n[[shells.loads]]",
                                                                    "normal = [1, 1, 0] }\n\n[[shells.loads]]"),
      "error: shells[0].supports[0].plane.normal: a symmetry plane needs an axis-aligned normal"),

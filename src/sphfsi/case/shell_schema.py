@@ -28,7 +28,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Union
 
-from pydantic import Field
+from pydantic import BeforeValidator, Field
 
 from sphfsi.case.fields import (
     Instant,
@@ -42,6 +42,7 @@ from sphfsi.case.fields import (
     PositiveLength,
     Section,
     SpeedVector,
+    invalid,
     quantity,
 )
 from sphfsi.case.units import to_si
@@ -53,6 +54,17 @@ Young = Annotated[float, quantity("[mass]/[length]/[time]^2"), Field(gt=0)]
 Poisson = Annotated[float, quantity("[]"), Field(gt=-1.0, lt=0.5)]
 DIRECTIONS = ("x", "y", "z")
 
+
+
+def _no_booleans(value):
+    """A load value is a quantity or a list of them; `true` would otherwise be taken for 1."""
+    items = value if isinstance(value, (list, tuple)) else [value]
+    if any(isinstance(item, bool) for item in items):
+        raise invalid(f"expected quantities such as '100 N' or '1e5 Pa', got {value!r}")
+    return value
+
+
+LoadValue = Annotated[float | str | tuple[float | str, ...], BeforeValidator(_no_booleans)]
 
 class Plate(Section):
     """Flat plate [x0, x0 + lx] x [y0, y0 + ly] at z0 (``origin``), nx x ny cells, normal +z."""
@@ -172,7 +184,7 @@ class Load(_Selection):
 
     name: Name | None = None
     kind: Literal["force", "moment", "pressure", "traction"]
-    value: float | str | tuple[float | str, ...]  # converted by kind in check_shells
+    value: LoadValue  # converted by kind in check_shells
     ramp: tuple[tuple[Instant, Number], ...] = ()
 
 
