@@ -27,8 +27,9 @@ from sphfsi.errors import CaseError
 DEFAULT_CASE = "dam-break-2d"
 # The resolved case that a run writes into its output folder; --restart reads it back.
 RUN_CASE_FILE = "case.toml"
-# The largest node spacing, in bending lengths of a curved shell, that still resolves its edge layers.
-BENDING_RESOLUTION = 0.5
+# The largest node spacing, in bending lengths of a curved shell, that still resolves its edge layers,
+# by MLS order (measured on a closed tank, tests/shell/test_tank_junction.py).
+BENDING_RESOLUTION = {1: 0.5, 2: 1.0}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -123,11 +124,13 @@ def _check(args) -> None:
             f"  {name:<{width}}  {shell['nodes']:>10d} nodes, {shell['stress_points']} stress points, "
             f"stable step {shell['stable_dt']:.6g} s, rotary inertia scaled by {shell['rotary_inertia_scaling']:.3g}"
         )
-        if shell["spacing_over_bending_length"] > BENDING_RESOLUTION:
+        order = next(s.mls_order for s in case.shells if s.name == name)
+        if shell["spacing_over_bending_length"] > BENDING_RESOLUTION[order]:
             print(
                 f"  note: {name}: node spacing = {shell['spacing_over_bending_length']:.2g} bending lengths "
                 f"({shell['bending_length']:.3g} m): bending layers at edges and junctions are not resolved, "
-                f"expect an odd-even ripple along the shell (aim for <= {BENDING_RESOLUTION}; mls_order = 2 helps)"
+                f"expect an odd-even ripple along the shell (aim for <= {BENDING_RESOLUTION[order]} with "
+                f"mls_order = {order}{'' if order == 2 else ', or use mls_order = 2'})"
             )
     print(f"stable time step {info['stable_dt']:.6g} s")
 

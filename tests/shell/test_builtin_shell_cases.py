@@ -3,7 +3,8 @@
 * ``plate-vibration``: f_11 = (pi/2)(2/a^2) sqrt(D/(rho t)) (Timoshenko & Woinowsky-Krieger), within 3 %;
 * ``cantilever-roll-up``: Sze, Liu & Lo (2004) 3.2, exact tip displacements at M/M_max = 0.25, 0.5,
   0.75 and 1 (../shared/data/reference.json), within 3 % (3 % of L where the exact value is 0);
-* ``scordelis-lo-roof``: MacNeal & Harder (1985) midside deflection 0.3024, within 5 %.
+* ``scordelis-lo-roof``: MacNeal & Harder (1985) midside deflection 0.3024, within 5 %;
+* ``pressurised-tank``: the membrane expansion of a closed cylinder at mid-wall, within 1 %.
 """
 
 import numpy as np
@@ -48,3 +49,12 @@ def test_scordelis_lo_roof(tmp_path):
     results = run_builtin("scordelis-lo-roof", tmp_path)["results"]
     assert results["midside_deflection_reference"] == reference
     assert results["midside_deflection"] == pytest.approx(reference, rel=0.05)
+
+
+def test_pressurised_tank(tmp_path):
+    """Mid-wall expansion of the closed tank: the membrane value p R^2 (1 - nu/2) / (E t) within 1 %."""
+    exact = 1e5 * 0.1**2 * (1 - 0.3 / 2) / (210e9 * 0.01)
+    summary = run_builtin("pressurised-tank", tmp_path)
+    assert summary["results"]["midwall_expansion_reference"] == pytest.approx(exact, rel=1e-4)
+    assert summary["results"]["midwall_expansion"] == pytest.approx(exact, rel=0.01)
+    assert summary["energy"]["max_relative_error"] < 1e-2
