@@ -7,8 +7,11 @@ from sphfsi.mls import ACTIVE, mls_shape_functions
 from sphfsi.shell.internal_forces import (
     gauss_thickness_points,
     local_reference_maps,
+    RESULTANT_WIDTH,
     nodal_internal_forces,
+    positions_and_directors,
     reference_jacobians,
+    resultant_views,
     stress_point_resultants,
     transpose_supports,
 )
@@ -53,18 +56,23 @@ class Plate:
         self.full_support_sp = np.all((xy - lo > 2 * h) & (hi - xy > 2 * h), axis=1)
         self.interior_nodes = np.all((self.X[:, :2] - lo > 4 * h) & (hi - self.X[:, :2] > 4 * h), axis=1)
 
-    def resultants(self, x, d):
+    def resultant_rows(self, x, d):
+        """(R (Ns, 20), energy (Ns,)) at (x, d)."""
         ns = self.Xs.shape[0]
-        N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.empty(ns)
+        R, energy = np.empty((ns, RESULTANT_WIDTH)), np.empty(ns)
         stress_point_resultants(
-            self.indptr, self.nodes, self.phi, self.dphi, x, d, local_reference_maps(self.J0i, self.frame), self.zeta,
-            self.thickness_weight, self.weight, self.weight, np.ones(ns, dtype=np.bool_), YOUNG, POISSON, KAPPA,
-            N, M, T, energy,
+            self.indptr, self.nodes, self.phi, self.dphi, positions_and_directors(x, d),
+            local_reference_maps(self.J0i, self.frame), self.zeta, self.thickness_weight, self.weight, self.weight,
+            np.ones(ns, dtype=np.bool_), YOUNG, POISSON, KAPPA, R, energy,
         )
-        return N, M, T, energy
+        return R, energy
+
+    def resultants(self, x, d):
+        R, energy = self.resultant_rows(x, d)
+        return (*resultant_views(R), energy)
 
     def forces(self, x, d):
-        N, M, T, energy = self.resultants(x, d)
+        R, energy = self.resultant_rows(x, d)
         f, h = np.empty_like(x), np.empty_like(x)
-        nodal_internal_forces(*self.transposed, self.phi, self.dphi, N, M, T, f, h)
+        nodal_internal_forces(*self.transposed, self.phi, self.dphi, R, f, h)
         return f, h, energy.sum()

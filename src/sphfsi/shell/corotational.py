@@ -73,10 +73,10 @@ def _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, a):
 
 @njit(parallel=True, cache=True)
 def corotational_resultants(
-    indptr, nodes, phi, dphi, x, d, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
-    young, poisson, kappa, F_state, stress, energy, N_out, M_out, T_out,
+    indptr, nodes, phi, dphi, xd, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
+    young, poisson, kappa, F_state, stress, energy, R_out,
 ):
-    """Advance the stress state to the configuration (x, d) and write the resultants, as
+    """Advance the stress state to the configuration ``xd`` = (x, 0, d, 0) and write the resultants ``R_out``, as
     :func:`sphfsi.shell.internal_forces.stress_point_resultants` does for path A. ``energy`` (Ns,)
     accumulates the stress work (J): the trapezoidal rule sum of (sigma^n + sigma^{n+1}) / 2 : de over
     the thickness and area weights, the strain energy of an elastic history.
@@ -90,9 +90,9 @@ def corotational_resultants(
     shear = kappa * young / (2.0 * (1.0 + poisson))
     for s in prange(n_sp):
         if not active[s]:
-            zero_resultants(s, N_out, M_out, T_out)
+            zero_resultants(s, R_out)
             continue
-        g1, g2, dd1, dd2, ds = support_sums(s, indptr, nodes, phi, dphi, x, d)
+        g1, g2, dd1, dd2, ds = support_sums(s, indptr, nodes, phi, dphi, xd)
         u, u1, u2, n = renormalised(dd1, dd2, ds)
         e1, e2, e3 = bisector_frame(g1, g2)
         w_in, w_sh = weight[s], shear_weight[s]
@@ -145,4 +145,4 @@ def corotational_resultants(
             m2 = _plus_scaled(m2, w * zeta[q], p2)
             t = _plus_scaled(t, w, p3)
         m1, m2, t = through_renormalisation(dd1, dd2, u, n, m1, m2, t)
-        store_resultants(s, N_out, M_out, T_out, n1, n2, m1, m2, t)
+        store_resultants(s, R_out, n1, n2, m1, m2, t)

@@ -32,12 +32,15 @@ from scipy.spatial import cKDTree
 from .corotational import corotational_resultants
 from .hourglass import hourglass_forces, make_hourglass_control
 from .internal_forces import (
+    RESULTANT_WIDTH,
     gather_nodal_forces,
     gauss_thickness_points,
     lobatto_thickness_points,
     local_reference_maps,
     node_supports,
+    positions_and_directors,
     reference_jacobians,
+    resultant_views,
     stress_point_resultants,
 )
 
@@ -179,34 +182,36 @@ def internal_forces(model: ShellModel, x: np.ndarray, d: np.ndarray, state: Shel
     """Internal forces at (x, d). Path B advances ``state``'s stresses to (x, d) (call once per step)
     and reports as strain energy the stress work accumulated along the path."""
     ns, nn = model.n_stress_points, model.n_nodes
-    N, M, T, energy = np.empty((ns, 2, 3)), np.empty((ns, 2, 3)), np.empty((ns, 3)), np.full(ns, np.nan)
+    xd = positions_and_directors(x, d)
+    R = np.empty((ns, RESULTANT_WIDTH))
+    f, h = np.empty((nn, 3)), np.empty((nn, 3))
     if model.constitutive == "corotational":
         corotational_resultants(
-            model.indptr, model.nodes, model.phi, model.dphi, x, d, model.J0_inverse, model.zeta,
+            model.indptr, model.nodes, model.phi, model.dphi, xd, model.J0_inverse, model.zeta,
             model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
-            model.kappa, state.sp_F, state.sp_stress, state.sp_energy, N, M, T,
+            model.kappa, state.sp_F, state.sp_stress, state.sp_energy, R,
         )
-        f, h = np.empty((nn, 3)), np.empty((nn, 3))
-        gather_nodal_forces(*model.transposed, N, M, T, f, h)
-        return _with_hourglass(model, x, d, f, h, float(np.sum(state.sp_energy)), N, M, T)
-    stress_point_resultants(
-        model.indptr, model.nodes, model.phi, model.dphi, x, d, model.reference_to_local, model.zeta,
-        model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
-        model.kappa, N, M, T, energy,
-    )
-    f, h = np.empty((nn, 3)), np.empty((nn, 3))
-    gather_nodal_forces(*model.transposed, N, M, T, f, h)
-    return _with_hourglass(model, x, d, f, h, float(np.sum(energy)), N, M, T)
+        strain_energy = float(np.sum(state.sp_energy))
+    else:
+        energy = np.empty(ns)
+        stress_point_resultants(
+            model.indptr, model.nodes, model.phi, model.dphi, xd, model.reference_to_local, model.zeta,
+            model.thickness_weight, model.weight, model.shear_weight, model.active, model.young, model.poisson,
+            model.kappa, R, energy,
+        )
+        strain_energy = float(np.sum(energy))
+    gather_nodal_forces(*model.transposed, R, f, h)
+    return _with_hourglass(model, x, d, f, h, strain_energy, R)
 
 
-def _with_hourglass(model, x, d, f, h, strain_energy, N, M, T) -> ShellForces:
+def _with_hourglass(model, x, d, f, h, strain_energy, R) -> ShellForces:
     """The forces, with those of the hourglass control (:mod:`sphfsi.shell.hourglass`) added."""
     hourglass_energy = 0.0
     if model.hourglass is not None:
         f_hg, h_hg, hourglass_energy = hourglass_forces(model.hourglass, x, d)
         f += f_hg
         h += h_hg
-    return ShellForces(f, h, np.cross(d, h), strain_energy, hourglass_energy, N, M, T)
+    return ShellForces(f, h, np.cross(d, h), strain_energy, hourglass_energy, *resultant_views(R))
 
 
 def stable_time_step(model: ShellModel, factor: float = 0.5) -> float:

@@ -21,16 +21,16 @@ import numpy as np
 from numba import njit, prange
 
 from ..materials.elastic import svk_plane_stress
-from .internal_forces import _fibre_matrix, _renormalise, _tangents
+from .internal_forces import _fibre_matrix, _renormalise, _tangents, positions_and_directors
 from .stepping import ShellBody, synchronised_velocities
 
 BOTTOM, MIDDLE, TOP = 0, 1, 2
 
 
 @njit(parallel=True, cache=True)
-def _svk_fibre_stresses(indptr, nodes, phi, dphi, X, N, x, d, frame, active, young, poisson, kappa, thickness,
-                        out):
-    """out (Ns, 3, 5): local S at zeta = -t/2, 0, t/2 of every active stress point (NaN if inactive)."""
+def _svk_fibre_stresses(indptr, nodes, phi, dphi, XN, xd, frame, active, young, poisson, kappa, thickness, out):
+    """out (Ns, 3, 5): local S at zeta = -t/2, 0, t/2 of every active stress point (NaN if inactive);
+    XN and xd are the reference and current (x, 0, d, 0) rows of :func:`positions_and_directors`."""
     for s in prange(indptr.shape[0] - 1):
         if not active[s]:
             out[s] = np.nan
@@ -39,9 +39,9 @@ def _svk_fibre_stresses(indptr, nodes, phi, dphi, X, N, x, d, frame, active, you
         g, dd, ds, u, ud = np.empty((2, 3)), np.empty((2, 3)), np.empty(3), np.empty(3), np.empty((2, 3))
         G0, G = np.empty((3, 3)), np.empty((3, 3))
         S_in, S_shear = np.empty((3, 3)), np.empty((3, 3))
-        _tangents(s, indptr, nodes, phi, dphi, X, N, g0, dd0, ds0)
+        _tangents(s, indptr, nodes, phi, dphi, XN, g0, dd0, ds0)
         _renormalise(dd0, ds0, ud0, u0)
-        _tangents(s, indptr, nodes, phi, dphi, x, d, g, dd, ds)
+        _tangents(s, indptr, nodes, phi, dphi, xd, g, dd, ds)
         _renormalise(dd, ds, ud, u)
         T = frame[s]
         for k in range(3):
@@ -76,8 +76,9 @@ def fibre_stresses(body: ShellBody) -> np.ndarray:
         return out
     out = np.empty((model.n_stress_points, 3, 5))
     _svk_fibre_stresses(
-        model.indptr, model.nodes, model.phi, model.dphi, model.X, model.N, state.x, state.d, model.frame,
-        model.active, model.young, model.poisson, model.kappa, t, out,
+        model.indptr, model.nodes, model.phi, model.dphi, positions_and_directors(model.X, model.N),
+        positions_and_directors(state.x, state.d), model.frame, model.active, model.young, model.poisson,
+        model.kappa, t, out,
     )
     return out
 
