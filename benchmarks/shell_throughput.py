@@ -23,12 +23,16 @@ RSS (``ru_maxrss``, set-up included),
 set by the set-up's temporaries).
 
 Comparison: in the same run, ``fluid_throughput.py --single 2d`` runs ``dam-break-2d`` at dx = a/100
-(23 018 particles: 20 000 fluid + 3 018 wall) for ``--fluid-steps`` steps (default 200) with the same
-thread count, and the script prints (shell ms per node-step) / (fluid ms per particle-step), with
-particles counted fluid + wall (and, in brackets, fluid only). The load average is printed before and
-after, since other processes on the machine perturb the timings.
+(23 018 particles: 20 000 fluid + 3 018 wall) for ``--fluid-steps`` steps (default 200), and
+``fluid_throughput.py --single 3d`` runs ``dam-break-3d`` at dx = 2.54 cm (99 963 particles: 41 184
+fluid + 58 779 wall) for ``--fluid-steps-3d`` steps (default 30), with the same thread count; the
+script prints (shell ms per node-step) / (fluid ms per particle-step) for each, with particles counted
+fluid + wall (and, in brackets, fluid only). Shells exist only in 3D cases, so the 3D ratio is the one
+that says whether the shell slows a coupled run; the 2D one is kept for comparison with earlier
+figures. The load average is printed before and after, since other processes on the machine perturb
+the timings.
 
-    python3 benchmarks/shell_throughput.py                # ~20 k nodes x 100 steps, fluid ~23 k x 200
+    python3 benchmarks/shell_throughput.py                # ~20 k nodes x 100 steps, fluid 2D and 3D
     python3 benchmarks/shell_throughput.py --threads 1    # NUMBA_NUM_THREADS=1 in the subprocesses
     python3 benchmarks/shell_throughput.py --quick        # small cylinder, few steps (smoke run)
 """
@@ -218,7 +222,8 @@ def print_shell(r: dict) -> None:
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--steps", type=int, default=None, help="shell steps (default 100; --quick: 10)")
-    p.add_argument("--fluid-steps", type=int, default=None, help="fluid steps (default 200; --quick: 20)")
+    p.add_argument("--fluid-steps", type=int, default=None, help="2D fluid steps (default 200; --quick: 20)")
+    p.add_argument("--fluid-steps-3d", type=int, default=None, help="3D fluid steps (default 30; --quick: 5)")
     p.add_argument("--threads", type=int, default=fluid_throughput.usable_cores(),
                    help="NUMBA_NUM_THREADS (default: all cores)")
     p.add_argument("--quick", action="store_true", help="small sizes and few steps (smoke run)")
@@ -247,6 +252,14 @@ def main() -> int:
         fluid = fluid_throughput.run_single("2d", fluid_dx, fluid_steps, args.threads)
     except RuntimeError as err:
         print(err, file=sys.stderr)
+    fluid3 = None
+    dx3 = fluid_throughput.QUICK_DX["3d"] if args.quick else fluid_throughput.DX3D
+    steps3 = args.fluid_steps_3d or (5 if args.quick else 30)
+    print(f"running dam-break-3d: dx = {dx3:.6g} m, {steps3} steps, NUMBA_NUM_THREADS={args.threads} ...", flush=True)
+    try:
+        fluid3 = fluid_throughput.run_single("3d", dx3, steps3, args.threads)
+    except RuntimeError as err:
+        print(err, file=sys.stderr)
     print(load_line("after"))
     if shell or fluid:
         print(fluid_throughput.machine_line((shell or fluid)["machine"]))
@@ -254,18 +267,22 @@ def main() -> int:
         print_shell(shell)
         if not shell["finite"]:
             print("warning: the cylinder produced non-finite positions or velocities", file=sys.stderr)
-    if fluid:
-        fluid_throughput.print_table([fluid])
-    if shell and fluid:
+    fluids = [f for f in (fluid, fluid3) if f]
+    if fluids:
+        fluid_throughput.print_table(fluids)
+    if shell:
         per_node = shell["wall_s"] / (shell["nodes"] * shell["steps"])
-        per_particle = fluid["wall_s"] / (fluid["particles"] * fluid["steps"])
-        per_fluid = fluid["wall_s"] / (fluid["fluid"] * fluid["steps"])
-        print(
-            f"shell {1e3 * per_node:.3e} ms per node-step, fluid {1e3 * per_particle:.3e} ms per particle-step "
-            f"(fluid + wall): ratio shell/fluid = {per_node / per_particle:.2f} "
-            f"({per_node / per_fluid:.2f} per fluid particle)"
-        )
-    return 0 if shell and fluid else 1
+        for name, f in (("2D", fluid), ("3D", fluid3)):
+            if not f:
+                continue
+            per_particle = f["wall_s"] / (f["particles"] * f["steps"])
+            per_fluid = f["wall_s"] / (f["fluid"] * f["steps"])
+            print(
+                f"shell {1e3 * per_node:.3e} ms per node-step, {name} fluid {1e3 * per_particle:.3e} ms per "
+                f"particle-step (fluid + wall): ratio shell/fluid = {per_node / per_particle:.2f} "
+                f"({per_node / per_fluid:.2f} per fluid particle)"
+            )
+    return 0 if shell and fluid and fluid3 else 1
 
 
 if __name__ == "__main__":
