@@ -20,6 +20,7 @@ from sphfsi.shell.geometry import (
     rectangular_plate,
 )
 from sphfsi.shell.layout import shear_blend
+from sphfsi.shell.surface import largest_curvature
 
 R, L, T = 0.8, 1.5, 0.01  # radius, length, thickness, m
 
@@ -480,3 +481,17 @@ def test_cylinder_area_identities(n_theta, n_z, caps):
 def test_hemisphere_and_panel_area_identities(n_theta, n_phi, angle):
     area_identities(hemisphere(R, n_theta, n_phi, T), 2 * np.pi * R**2)
     area_identities(cylindrical_panel(R, L, angle, n_theta, n_phi, T), R * angle * L)
+
+
+@settings(max_examples=20, deadline=None)
+@given(radius=st.floats(0.05, 5.0), n_theta=st.integers(8, 40), caps=st.sampled_from(["none", "both"]))
+def test_largest_curvature_of_a_cylinder_is_one_over_its_radius(radius, n_theta, caps):
+    """|N_J - N_I| / |X_J - X_I| = 1/R exactly between nodes of one ring; flat caps add nothing."""
+    surface = cylinder(radius, 2 * radius, n_theta, 4, 0.01 * radius, caps=caps)
+    assert largest_curvature(surface) == pytest.approx(1 / radius, rel=1e-9)
+
+
+def test_largest_curvature_of_flat_and_spherical_shells():
+    assert largest_curvature(rectangular_plate(1.0, 0.5, 8, 4, 0.01)) == 0.0
+    # every node of a sphere lies at X = c + R N, so each pair gives 1/R
+    assert largest_curvature(hemisphere(0.3, 24, 6, 0.003)) == pytest.approx(1 / 0.3, rel=1e-9)
