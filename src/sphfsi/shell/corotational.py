@@ -25,17 +25,18 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..simd import add4, divided4, from_xyz, lane, plus_scaled4, scaled4, zero4
 from .internal_forces import (
-    _column,
-    _combination,
+    _combination4,
     _cross,
     _divided,
     _dot,
-    _plus_scaled,
-    renormalised,
-    store_resultants,
-    support_sums,
-    through_renormalisation,
+    _dot4,
+    _xyz,
+    renormalised4,
+    store_resultants4,
+    support_sums4,
+    through_renormalisation4,
     zero_resultants,
 )
 
@@ -56,19 +57,35 @@ def bisector_frame(g1, g2):
     return e1, e2, e3
 
 
+# The thickness loop holds each 3-vector as a four-lane vector of :mod:`sphfsi.simd` (spare lane zero):
+# the same IEEE operations in the same order as the 3-tuple helpers of internal_forces, so bitwise their
+# results. Cross products and the F^n state (3x3, row-major) go through the lanes one by one.
+
+
 @njit(cache=True)
-def _midpoint(a, b):
-    return (0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2]))
+def _cross4(a, b):
+    return from_xyz(_cross(_xyz(a), _xyz(b)))
+
+
+@njit(cache=True)
+def _midpoint4(a, b):
+    return scaled4(add4(a, b), 0.5)
+
+
+@njit(cache=True)
+def _column4(A, j):
+    return from_xyz((A[0, j], A[1, j], A[2, j]))
 
 
 @njit(cache=True)
 def _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, a):
     """Column a of P J0^-T = (R sigma R^T) cof F J0^-T: R sigma R^T k with k = sum_j k_j J0^-1[a, j],
-    R = [e1 | e2 | e3], sigma = (s11, s22, s12, s13, s23) local (sigma_33 = 0)."""
-    k = _combination(k1, k2, k3, J0i[a, 0], J0i[a, 1], J0i[a, 2])
-    l1, l2, l3 = _dot(e1, k), _dot(e2, k), _dot(e3, k)
+    R = [e1 | e2 | e3], sigma = (s11, s22, s12, s13, s23) local (sigma_33 = 0); four-lane vectors."""
+    k = _combination4(k1, k2, k3, J0i[a, 0], J0i[a, 1], J0i[a, 2])
+    l1, l2, l3 = _dot4(e1, k), _dot4(e2, k), _dot4(e3, k)
     s11, s22, s12, s13, s23 = sigma
-    return _combination(e1, e2, e3, s11 * l1 + s12 * l2 + s13 * l3, s12 * l1 + s22 * l2 + s23 * l3, s13 * l1 + s23 * l2)
+    return _combination4(e1, e2, e3, s11 * l1 + s12 * l2 + s13 * l3, s12 * l1 + s22 * l2 + s23 * l3,
+                         s13 * l1 + s23 * l2)
 
 
 @njit(parallel=True, cache=True)
@@ -92,32 +109,33 @@ def corotational_resultants(
         if not active[s]:
             zero_resultants(s, R_out)
             continue
-        g1, g2, dd1, dd2, ds = support_sums(s, indptr, nodes, phi, dphi, xd)
-        u, u1, u2, n = renormalised(dd1, dd2, ds)
-        e1, e2, e3 = bisector_frame(g1, g2)
+        g1, g2, dd1, dd2, ds = support_sums4(s, indptr, nodes, phi, dphi, xd)
+        u, u1, u2, n = renormalised4(dd1, dd2, ds)
+        e1, e2, e3 = bisector_frame(_xyz(g1), _xyz(g2))
+        e1, e2, e3 = from_xyz(e1), from_xyz(e2), from_xyz(e3)
         w_in, w_sh = weight[s], shear_weight[s]
-        n1 = n2 = m1 = m2 = t = (0.0, 0.0, 0.0)
+        n1 = n2 = m1 = m2 = t = zero4()
         for q in range(zeta.shape[0]):
             J0i = J0_inverse[s, q]
             Fn = F_state[s, q]
-            c1 = _plus_scaled(g1, zeta[q], u1)  # the columns of G(zeta): c1, c2, u
-            c2 = _plus_scaled(g2, zeta[q], u2)
-            f1 = _combination(c1, c2, u, J0i[0, 0], J0i[1, 0], J0i[2, 0])  # the columns of F = G J0^-1
-            f2 = _combination(c1, c2, u, J0i[0, 1], J0i[1, 1], J0i[2, 1])
-            f3 = _combination(c1, c2, u, J0i[0, 2], J0i[1, 2], J0i[2, 2])
-            fn1, fn2, fn3 = _column(Fn, 0), _column(Fn, 1), _column(Fn, 2)
-            a1, a2, a3 = _midpoint(fn1, f1), _midpoint(fn2, f2), _midpoint(fn3, f3)
-            b1, b2, b3 = _plus_scaled(f1, -1.0, fn1), _plus_scaled(f2, -1.0, fn2), _plus_scaled(f3, -1.0, fn3)
-            r1, r2, r3 = _cross(a2, a3), _cross(a3, a1), _cross(a1, a2)
-            det = _dot(a1, r1)
-            r1, r2, r3 = _divided(r1, det), _divided(r2, det), _divided(r3, det)  # the rows of A^-1
-            v1 = _combination(b1, b2, b3, _dot(r1, e1), _dot(r2, e1), _dot(r3, e1))
-            v2 = _combination(b1, b2, b3, _dot(r1, e2), _dot(r2, e2), _dot(r3, e2))
-            v3 = _combination(b1, b2, b3, _dot(r1, e3), _dot(r2, e3), _dot(r3, e3))
-            de11, de22 = _dot(e1, v1), _dot(e2, v2)  # de in the new frame
-            de12 = 0.5 * (_dot(e1, v2) + _dot(e2, v1))
-            de13 = 0.5 * (_dot(e1, v3) + _dot(e3, v1))
-            de23 = 0.5 * (_dot(e2, v3) + _dot(e3, v2))
+            c1 = plus_scaled4(g1, zeta[q], u1)  # the columns of G(zeta): c1, c2, u
+            c2 = plus_scaled4(g2, zeta[q], u2)
+            f1 = _combination4(c1, c2, u, J0i[0, 0], J0i[1, 0], J0i[2, 0])  # the columns of F = G J0^-1
+            f2 = _combination4(c1, c2, u, J0i[0, 1], J0i[1, 1], J0i[2, 1])
+            f3 = _combination4(c1, c2, u, J0i[0, 2], J0i[1, 2], J0i[2, 2])
+            fn1, fn2, fn3 = _column4(Fn, 0), _column4(Fn, 1), _column4(Fn, 2)
+            a1, a2, a3 = _midpoint4(fn1, f1), _midpoint4(fn2, f2), _midpoint4(fn3, f3)
+            b1, b2, b3 = plus_scaled4(f1, -1.0, fn1), plus_scaled4(f2, -1.0, fn2), plus_scaled4(f3, -1.0, fn3)
+            r1, r2, r3 = _cross4(a2, a3), _cross4(a3, a1), _cross4(a1, a2)
+            det = _dot4(a1, r1)
+            r1, r2, r3 = divided4(r1, det), divided4(r2, det), divided4(r3, det)  # the rows of A^-1
+            v1 = _combination4(b1, b2, b3, _dot4(r1, e1), _dot4(r2, e1), _dot4(r3, e1))
+            v2 = _combination4(b1, b2, b3, _dot4(r1, e2), _dot4(r2, e2), _dot4(r3, e2))
+            v3 = _combination4(b1, b2, b3, _dot4(r1, e3), _dot4(r2, e3), _dot4(r3, e3))
+            de11, de22 = _dot4(e1, v1), _dot4(e2, v2)  # de in the new frame
+            de12 = 0.5 * (_dot4(e1, v2) + _dot4(e2, v1))
+            de13 = 0.5 * (_dot4(e1, v3) + _dot4(e3, v1))
+            de23 = 0.5 * (_dot4(e2, v3) + _dot4(e3, v2))
             sig = stress[s, q]
             work_in = sig[0] * de11 + sig[1] * de22 + 2.0 * sig[2] * de12
             work_shear = 2.0 * (sig[3] * de13 + sig[4] * de23)
@@ -129,9 +147,9 @@ def corotational_resultants(
             work_in = 0.5 * (work_in + sig[0] * de11 + sig[1] * de22 + 2.0 * sig[2] * de12)
             work_shear = 0.5 * (work_shear + 2.0 * (sig[3] * de13 + sig[4] * de23))
             for r in range(3):
-                Fn[r, 0], Fn[r, 1], Fn[r, 2] = f1[r], f2[r], f3[r]
-            k1, k2, k3 = _cross(f2, f3), _cross(f3, f1), _cross(f1, f2)  # the columns of cof F
-            J = _dot(f1, k1)
+                Fn[r, 0], Fn[r, 1], Fn[r, 2] = lane(f1, r), lane(f2, r), lane(f3, r)
+            k1, k2, k3 = _cross4(f2, f3), _cross4(f3, f1), _cross4(f1, f2)  # the columns of cof F
+            J = _dot4(f1, k1)
             # area-weighted local Cauchy stress: in-plane by weight, transverse shear by shear_weight
             sigma = (w_in * sig[0], w_in * sig[1], w_in * sig[2], w_sh * sig[3], w_sh * sig[4])
             p1 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 0)
@@ -139,10 +157,10 @@ def corotational_resultants(
             p3 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 2)
             w = thickness_weight[s, q]
             energy[s] += w * J * (w_in * work_in + w_sh * work_shear)
-            n1 = _plus_scaled(n1, w, p1)
-            n2 = _plus_scaled(n2, w, p2)
-            m1 = _plus_scaled(m1, w * zeta[q], p1)
-            m2 = _plus_scaled(m2, w * zeta[q], p2)
-            t = _plus_scaled(t, w, p3)
-        m1, m2, t = through_renormalisation(dd1, dd2, u, n, m1, m2, t)
-        store_resultants(s, R_out, n1, n2, m1, m2, t)
+            n1 = plus_scaled4(n1, w, p1)
+            n2 = plus_scaled4(n2, w, p2)
+            m1 = plus_scaled4(m1, w * zeta[q], p1)
+            m2 = plus_scaled4(m2, w * zeta[q], p2)
+            t = plus_scaled4(t, w, p3)
+        m1, m2, t = through_renormalisation4(dd1, dd2, u, n, m1, m2, t)
+        store_resultants4(s, R_out, n1, n2, m1, m2, t)
