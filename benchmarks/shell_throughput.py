@@ -6,7 +6,9 @@ nu = 0.3, rho = 7850 kg/m^3, meshed with 204 nodes per ring and 97 cells along t
 Nothing is fixed; the nodes start with the radial velocity 1 m/s cos(2 theta) (an ovalling mode) and
 the run takes ``--steps`` steps (default 100) of the stable time step. One step is one
 ``shell.dynamics.step``: one internal-force evaluation (stress-point resultants, nodal gather) plus
-the kick and the drift.
+the kick and the drift. ``--constitutive`` picks the stress path of ``model_from_surface``: ``svk``
+(path A, total St Venant-Kirchhoff; the default, as in all the rows before it) or ``corotational``
+(path B, incremental in the current frame, the default of case files).
 
 How: as in ``fluid_throughput.py``, the case runs in a fresh subprocess (``--single``) with
 ``NUMBA_NUM_THREADS`` set, so that its peak RSS belongs to it alone. The subprocess first builds and
@@ -35,6 +37,7 @@ the timings.
     python3 benchmarks/shell_throughput.py                # ~20 k nodes x 100 steps, fluid 2D and 3D
     python3 benchmarks/shell_throughput.py --threads 1    # NUMBA_NUM_THREADS=1 in the subprocesses
     python3 benchmarks/shell_throughput.py --quick        # small cylinder, few steps (smoke run)
+    python3 benchmarks/shell_throughput.py --threads 1 --constitutive corotational   # path B
 """
 
 from __future__ import annotations
@@ -67,7 +70,7 @@ WARMUP_STEPS = 3
 RESULT = fluid_throughput.RESULT
 
 
-def build(n_theta: int, n_z: int) -> tuple:
+def build(n_theta: int, n_z: int, constitutive: str) -> tuple:
     """The cylinder's model and initial state, and the seconds spent in each set-up phase: the surface,
     then ``model_from_surface`` split into its supports and MLS calls (timed by wrapping them) and the
     rest ("model": reference Jacobians, transposed supports)."""
@@ -100,7 +103,7 @@ def build(n_theta: int, n_z: int) -> tuple:
     t = time.perf_counter()
     with timed(sphfsi.shell.supports, "stress_point_supports", "supports"), \
             timed(sphfsi.mls, "mls_shape_functions", "mls"):
-        model = model_from_surface(surface, **STEEL)
+        model = model_from_surface(surface, constitutive=constitutive, **STEEL)
     times["model"] = time.perf_counter() - t - times.get("supports", 0.0) - times.get("mls", 0.0)
     theta = np.arctan2(surface.X[:, 1], surface.X[:, 0])  # axis z, theta from +x
     radial = np.stack([np.cos(theta), np.sin(theta), np.zeros_like(theta)], axis=1)
@@ -116,19 +119,19 @@ def advance(model, state, n: int) -> None:
         step(model, state, dt)
 
 
-def single(n_theta: int, n_z: int, steps: int) -> dict:
+def single(n_theta: int, n_z: int, steps: int, constitutive: str) -> dict:
     """Run the cylinder in this process and return its figures (the ``--single`` mode)."""
     import numba
     import numpy as np
 
     from sphfsi.shell.dynamics import stable_time_step
 
-    model, state, _ = build(*COMPILE_GRID)
+    model, state, _ = build(*COMPILE_GRID, constitutive)
     advance(model, state, WARMUP_STEPS)
     del model, state
     gc.collect()
     baseline = fluid_throughput.rss_now_bytes()
-    model, state, setup = build(n_theta, n_z)
+    model, state, setup = build(n_theta, n_z, constitutive)
     nn, ns = model.n_nodes, model.n_stress_points
     advance(model, state, WARMUP_STEPS)
     start, cpu_start = time.perf_counter(), time.process_time()
@@ -139,6 +142,7 @@ def single(n_theta: int, n_z: int, steps: int) -> dict:
     after = fluid_throughput.rss_now_bytes()
     return {
         "grid": [n_theta, n_z],
+        "constitutive": constitutive,
         "nodes": nn,
         "stress_points": ns,
         "active_stress_points": int(np.count_nonzero(model.active)),
@@ -170,11 +174,11 @@ def single(n_theta: int, n_z: int, steps: int) -> dict:
     }
 
 
-def run_single(grid: tuple[int, int], steps: int, threads: int) -> dict:
+def run_single(grid: tuple[int, int], steps: int, threads: int, constitutive: str) -> dict:
     """``single`` in a fresh subprocess with NUMBA_NUM_THREADS=threads; raises RuntimeError on failure."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     cmd = [sys.executable, str(Path(__file__).resolve()), "--single", "--grid", str(grid[0]), str(grid[1]),
-           "--steps", str(steps)]
+           "--steps", str(steps), "--constitutive", constitutive]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     for line in proc.stdout.splitlines():
         if line.startswith(RESULT):
@@ -198,7 +202,7 @@ def print_shell(r: dict) -> None:
         f"cylinder R = {RADIUS} m, L = {LENGTH} m, t = {1e3 * THICKNESS:g} mm, {r['grid'][0]} x {r['grid'][1]} "
         f"cells: {spaced(r['nodes'])} nodes, {spaced(r['stress_points'])} stress points "
         f"({spaced(r['active_stress_points'])} active, {r['support_mean']:.1f} nodes per support), "
-        f"dt = {r['dt']:.3e} s"
+        f"dt = {r['dt']:.3e} s, constitutive {r['constitutive']}"
     )
     phases = ", ".join(f"{name} {s[key]:.2f} s" if key in s else f"{name} not seen"
                        for key, name in [("surface", "surface"), ("supports", "supports"), ("mls", "MLS"),
@@ -227,12 +231,14 @@ def main() -> int:
     p.add_argument("--threads", type=int, default=fluid_throughput.usable_cores(),
                    help="NUMBA_NUM_THREADS (default: all cores)")
     p.add_argument("--quick", action="store_true", help="small sizes and few steps (smoke run)")
+    p.add_argument("--constitutive", choices=("svk", "corotational"), default="svk",
+                   help="shell stress path passed to model_from_surface (default: svk, path A)")
     p.add_argument("--single", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--grid", type=int, nargs=2, help=argparse.SUPPRESS)
     args = p.parse_args()
 
     if args.single:
-        print(RESULT + json.dumps(single(*args.grid, args.steps)), flush=True)
+        print(RESULT + json.dumps(single(*args.grid, args.steps, args.constitutive)), flush=True)
         return 0
 
     grid = QUICK_GRID if args.quick else GRID
@@ -241,9 +247,10 @@ def main() -> int:
     fluid_steps = args.fluid_steps or (20 if args.quick else 200)
     print(load_line("before"), flush=True)
     shell = fluid = None
-    print(f"running cylinder {grid[0]} x {grid[1]}: {steps} steps, NUMBA_NUM_THREADS={args.threads} ...", flush=True)
+    print(f"running cylinder {grid[0]} x {grid[1]} ({args.constitutive}): {steps} steps, "
+          f"NUMBA_NUM_THREADS={args.threads} ...", flush=True)
     try:
-        shell = run_single(grid, steps, args.threads)
+        shell = run_single(grid, steps, args.threads, args.constitutive)
     except RuntimeError as err:
         print(err, file=sys.stderr)
     print(f"running dam-break-2d: dx = {fluid_dx:.6g} m, {fluid_steps} steps, NUMBA_NUM_THREADS={args.threads} ...",
