@@ -78,11 +78,20 @@ def _column4(A, j):
 
 
 @njit(cache=True)
-def _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, a):
+def _in_frame(rows, v):
+    """R^T v = (e1 . v, e2 . v, e3 . v) from the rows (E_1, E_2, E_3) of R (the columns of R^T): lane i is
+    summed as :func:`_dot4` sums e_i . v."""
+    return _combination4(rows[0], rows[1], rows[2], lane(v, 0), lane(v, 1), lane(v, 2))
+
+
+@njit(cache=True)
+def _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, a):
     """Column a of P J0^-T = (R sigma R^T) cof F J0^-T: R sigma R^T k with k = sum_j k_j J0^-1[a, j],
-    R = [e1 | e2 | e3], sigma = (s11, s22, s12, s13, s23) local (sigma_33 = 0); four-lane vectors."""
+    R = [e1 | e2 | e3] with rows ``rows``, sigma = (s11, s22, s12, s13, s23) local (sigma_33 = 0);
+    four-lane vectors."""
     k = _combination4(k1, k2, k3, J0i[a, 0], J0i[a, 1], J0i[a, 2])
-    l1, l2, l3 = _dot4(e1, k), _dot4(e2, k), _dot4(e3, k)
+    l = _in_frame(rows, k)
+    l1, l2, l3 = lane(l, 0), lane(l, 1), lane(l, 2)
     s11, s22, s12, s13, s23 = sigma
     return _combination4(e1, e2, e3, s11 * l1 + s12 * l2 + s13 * l3, s12 * l1 + s22 * l2 + s23 * l3,
                          s13 * l1 + s23 * l2)
@@ -112,6 +121,7 @@ def corotational_resultants(
         g1, g2, dd1, dd2, ds = support_sums4(s, indptr, nodes, phi, dphi, xd)
         u, u1, u2, n = renormalised4(dd1, dd2, ds)
         e1, e2, e3 = bisector_frame(_xyz(g1), _xyz(g2))
+        rows = (from_xyz((e1[0], e2[0], e3[0])), from_xyz((e1[1], e2[1], e3[1])), from_xyz((e1[2], e2[2], e3[2])))
         e1, e2, e3 = from_xyz(e1), from_xyz(e2), from_xyz(e3)
         w_in, w_sh = weight[s], shear_weight[s]
         n1 = n2 = m1 = m2 = t = zero4()
@@ -129,13 +139,15 @@ def corotational_resultants(
             r1, r2, r3 = _cross4(a2, a3), _cross4(a3, a1), _cross4(a1, a2)
             det = _dot4(a1, r1)
             r1, r2, r3 = divided4(r1, det), divided4(r2, det), divided4(r3, det)  # the rows of A^-1
-            v1 = _combination4(b1, b2, b3, _dot4(r1, e1), _dot4(r2, e1), _dot4(r3, e1))
-            v2 = _combination4(b1, b2, b3, _dot4(r1, e2), _dot4(r2, e2), _dot4(r3, e2))
-            v3 = _combination4(b1, b2, b3, _dot4(r1, e3), _dot4(r2, e3), _dot4(r3, e3))
-            de11, de22 = _dot4(e1, v1), _dot4(e2, v2)  # de in the new frame
-            de12 = 0.5 * (_dot4(e1, v2) + _dot4(e2, v1))
-            de13 = 0.5 * (_dot4(e1, v3) + _dot4(e3, v1))
-            de23 = 0.5 * (_dot4(e2, v3) + _dot4(e3, v2))
+            h1, h2, h3 = _in_frame(rows, r1), _in_frame(rows, r2), _in_frame(rows, r3)  # (r_i . e_j)_j
+            v1 = _combination4(b1, b2, b3, lane(h1, 0), lane(h2, 0), lane(h3, 0))
+            v2 = _combination4(b1, b2, b3, lane(h1, 1), lane(h2, 1), lane(h3, 1))
+            v3 = _combination4(b1, b2, b3, lane(h1, 2), lane(h2, 2), lane(h3, 2))
+            l1, l2, l3 = _in_frame(rows, v1), _in_frame(rows, v2), _in_frame(rows, v3)  # (e_i . v_j)_i
+            de11, de22 = lane(l1, 0), lane(l2, 1)  # de in the new frame
+            de12 = 0.5 * (lane(l2, 0) + lane(l1, 1))
+            de13 = 0.5 * (lane(l3, 0) + lane(l1, 2))
+            de23 = 0.5 * (lane(l3, 1) + lane(l2, 2))
             sig = stress[s, q]
             work_in = sig[0] * de11 + sig[1] * de22 + 2.0 * sig[2] * de12
             work_shear = 2.0 * (sig[3] * de13 + sig[4] * de23)
@@ -152,9 +164,9 @@ def corotational_resultants(
             J = _dot4(f1, k1)
             # area-weighted local Cauchy stress: in-plane by weight, transverse shear by shear_weight
             sigma = (w_in * sig[0], w_in * sig[1], w_in * sig[2], w_sh * sig[3], w_sh * sig[4])
-            p1 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 0)
-            p2 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 1)
-            p3 = _piola_column(e1, e2, e3, sigma, k1, k2, k3, J0i, 2)
+            p1 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 0)
+            p2 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 1)
+            p3 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 2)
             w = thickness_weight[s, q]
             energy[s] += w * J * (w_in * work_in + w_sh * work_shear)
             n1 = plus_scaled4(n1, w, p1)
