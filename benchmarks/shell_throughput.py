@@ -8,7 +8,9 @@ the run takes ``--steps`` steps (default 100) of the stable time step. One step 
 ``shell.dynamics.step``: one internal-force evaluation (stress-point resultants, nodal gather) plus
 the kick and the drift. ``--constitutive`` picks the stress path of ``model_from_surface``: ``svk``
 (path A, total St Venant-Kirchhoff; the default, as in all the rows before it) or ``corotational``
-(path B, incremental in the current frame, the default of case files).
+(path B, incremental in the current frame, the default of case files). ``--hourglass`` sets the
+hourglass coefficient beta (default 0, off, as in the rows before it; case files default to 0.05):
+``--constitutive corotational --hourglass 0.05`` measures what a case file runs by default.
 
 How: as in ``fluid_throughput.py``, the case runs in a fresh subprocess (``--single``) with
 ``NUMBA_NUM_THREADS`` set, so that its peak RSS belongs to it alone. The subprocess first builds and
@@ -70,7 +72,7 @@ WARMUP_STEPS = 3
 RESULT = fluid_throughput.RESULT
 
 
-def build(n_theta: int, n_z: int, constitutive: str) -> tuple:
+def build(n_theta: int, n_z: int, constitutive: str, hourglass: float) -> tuple:
     """The cylinder's model and initial state, and the seconds spent in each set-up phase: the surface,
     then ``model_from_surface`` split into its supports and MLS calls (timed by wrapping them) and the
     rest ("model": reference Jacobians, transposed supports)."""
@@ -103,7 +105,7 @@ def build(n_theta: int, n_z: int, constitutive: str) -> tuple:
     t = time.perf_counter()
     with timed(sphfsi.shell.supports, "stress_point_supports", "supports"), \
             timed(sphfsi.mls, "mls_shape_functions", "mls"):
-        model = model_from_surface(surface, constitutive=constitutive, **STEEL)
+        model = model_from_surface(surface, constitutive=constitutive, hourglass=hourglass, **STEEL)
     times["model"] = time.perf_counter() - t - times.get("supports", 0.0) - times.get("mls", 0.0)
     theta = np.arctan2(surface.X[:, 1], surface.X[:, 0])  # axis z, theta from +x
     radial = np.stack([np.cos(theta), np.sin(theta), np.zeros_like(theta)], axis=1)
@@ -119,19 +121,19 @@ def advance(model, state, n: int) -> None:
         step(model, state, dt)
 
 
-def single(n_theta: int, n_z: int, steps: int, constitutive: str) -> dict:
+def single(n_theta: int, n_z: int, steps: int, constitutive: str, hourglass: float) -> dict:
     """Run the cylinder in this process and return its figures (the ``--single`` mode)."""
     import numba
     import numpy as np
 
     from sphfsi.shell.dynamics import stable_time_step
 
-    model, state, _ = build(*COMPILE_GRID, constitutive)
+    model, state, _ = build(*COMPILE_GRID, constitutive, hourglass)
     advance(model, state, WARMUP_STEPS)
     del model, state
     gc.collect()
     baseline = fluid_throughput.rss_now_bytes()
-    model, state, setup = build(n_theta, n_z, constitutive)
+    model, state, setup = build(n_theta, n_z, constitutive, hourglass)
     nn, ns = model.n_nodes, model.n_stress_points
     advance(model, state, WARMUP_STEPS)
     start, cpu_start = time.perf_counter(), time.process_time()
@@ -143,6 +145,7 @@ def single(n_theta: int, n_z: int, steps: int, constitutive: str) -> dict:
     return {
         "grid": [n_theta, n_z],
         "constitutive": constitutive,
+        "hourglass": hourglass,
         "nodes": nn,
         "stress_points": ns,
         "active_stress_points": int(np.count_nonzero(model.active)),
@@ -174,11 +177,11 @@ def single(n_theta: int, n_z: int, steps: int, constitutive: str) -> dict:
     }
 
 
-def run_single(grid: tuple[int, int], steps: int, threads: int, constitutive: str) -> dict:
+def run_single(grid: tuple[int, int], steps: int, threads: int, constitutive: str, hourglass: float) -> dict:
     """``single`` in a fresh subprocess with NUMBA_NUM_THREADS=threads; raises RuntimeError on failure."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     cmd = [sys.executable, str(Path(__file__).resolve()), "--single", "--grid", str(grid[0]), str(grid[1]),
-           "--steps", str(steps), "--constitutive", constitutive]
+           "--steps", str(steps), "--constitutive", constitutive, "--hourglass", repr(hourglass)]
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     for line in proc.stdout.splitlines():
         if line.startswith(RESULT):
@@ -202,7 +205,7 @@ def print_shell(r: dict) -> None:
         f"cylinder R = {RADIUS} m, L = {LENGTH} m, t = {1e3 * THICKNESS:g} mm, {r['grid'][0]} x {r['grid'][1]} "
         f"cells: {spaced(r['nodes'])} nodes, {spaced(r['stress_points'])} stress points "
         f"({spaced(r['active_stress_points'])} active, {r['support_mean']:.1f} nodes per support), "
-        f"dt = {r['dt']:.3e} s, constitutive {r['constitutive']}"
+        f"dt = {r['dt']:.3e} s, constitutive {r['constitutive']}, hourglass beta {r['hourglass']:g}"
     )
     phases = ", ".join(f"{name} {s[key]:.2f} s" if key in s else f"{name} not seen"
                        for key, name in [("surface", "surface"), ("supports", "supports"), ("mls", "MLS"),
@@ -233,12 +236,14 @@ def main() -> int:
     p.add_argument("--quick", action="store_true", help="small sizes and few steps (smoke run)")
     p.add_argument("--constitutive", choices=("svk", "corotational"), default="svk",
                    help="shell stress path passed to model_from_surface (default: svk, path A)")
+    p.add_argument("--hourglass", type=float, default=0.0,
+                   help="hourglass coefficient beta passed to model_from_surface (default 0: off; case files: 0.05)")
     p.add_argument("--single", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--grid", type=int, nargs=2, help=argparse.SUPPRESS)
     args = p.parse_args()
 
     if args.single:
-        print(RESULT + json.dumps(single(*args.grid, args.steps, args.constitutive)), flush=True)
+        print(RESULT + json.dumps(single(*args.grid, args.steps, args.constitutive, args.hourglass)), flush=True)
         return 0
 
     grid = QUICK_GRID if args.quick else GRID
@@ -247,10 +252,10 @@ def main() -> int:
     fluid_steps = args.fluid_steps or (20 if args.quick else 200)
     print(load_line("before"), flush=True)
     shell = fluid = None
-    print(f"running cylinder {grid[0]} x {grid[1]} ({args.constitutive}): {steps} steps, "
+    print(f"running cylinder {grid[0]} x {grid[1]} ({args.constitutive}, hourglass {args.hourglass:g}): {steps} steps, "
           f"NUMBA_NUM_THREADS={args.threads} ...", flush=True)
     try:
-        shell = run_single(grid, steps, args.threads, args.constitutive)
+        shell = run_single(grid, steps, args.threads, args.constitutive, args.hourglass)
     except RuntimeError as err:
         print(err, file=sys.stderr)
     print(f"running dam-break-2d: dx = {fluid_dx:.6g} m, {fluid_steps} steps, NUMBA_NUM_THREADS={args.threads} ...",
