@@ -75,19 +75,6 @@ def _residuals(indptr, partners, psi, x, offset, out):
                 out[i, c] -= psi[e] * x[j, c]
 
 
-@njit(parallel=True, cache=True)
-def _transpose_gather(indptr, psi, t_indptr, t_rows, t_entry, g, out):
-    """out_J = g_J - sum_{I ∋ J} psi_J(X_I) g_I."""
-    for j in prange(t_indptr.shape[0] - 1):
-        for c in range(3):
-            out[j, c] = g[j, c]
-        for k in range(t_indptr[j], t_indptr[j + 1]):
-            i = t_rows[k]
-            w = psi[t_entry[k]]
-            for c in range(3):
-                out[j, c] -= w * g[i, c]
-
-
 def make_hourglass_control(X, N, patch, area, radius, h, *, young, poisson, thickness, spacing,
                            beta=DEFAULT_BETA) -> HourglassControl:
     """The control of a shell with reference nodes X, normals N, MLS support ``radius`` = 2 h (m)."""
@@ -110,20 +97,52 @@ def make_hourglass_control(X, N, patch, area, radius, h, *, young, poisson, thic
     )
 
 
+@njit(parallel=True, cache=True)
+def _node_gradients(indptr, partners, psi, x, d, r0, q0, k_t, k_n, k_d, g_r, g_q, h_own, energy):
+    """Per node I: r_I, q_I, the energy gradients g_r = dE/dr_I, g_q = dE/dq_I, the director force of
+    the normal split (k_n - k_t)(r_I . d_I) r_I and the node's share of E_hg."""
+    for i in prange(indptr.shape[0] - 1):
+        r = x[i, 0] - r0[i, 0], x[i, 1] - r0[i, 1], x[i, 2] - r0[i, 2]
+        q = d[i, 0] - q0[i, 0], d[i, 1] - q0[i, 1], d[i, 2] - q0[i, 2]
+        for e in range(indptr[i], indptr[i + 1]):
+            j, w = partners[e], psi[e]
+            r = r[0] - w * x[j, 0], r[1] - w * x[j, 1], r[2] - w * x[j, 2]
+            q = q[0] - w * d[j, 0], q[1] - w * d[j, 1], q[2] - w * d[j, 2]
+        normal = r[0] * d[i, 0] + r[1] * d[i, 1] + r[2] * d[i, 2]
+        extra = k_n[i] - k_t[i]
+        for c in range(3):
+            g_r[i, c] = k_t[i] * r[c] + (extra * normal) * d[i, c]
+            g_q[i, c] = k_d[i] * q[c]
+            h_own[i, c] = (extra * normal) * r[c]
+        rr = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+        qq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2]
+        energy[i] = 0.5 * (k_t[i] * rr + extra * normal * normal + k_d[i] * qq)
+
+
+@njit(parallel=True, cache=True)
+def _transpose_gathers(psi, t_indptr, t_rows, t_entry, g_r, g_q, h_own, f, h):
+    """f_J = g_r,J - sum_{I contains J} psi_J(X_I) g_r,I and h_J likewise from g_q, plus h_own,J."""
+    for j in prange(t_indptr.shape[0] - 1):
+        fj = g_r[j, 0], g_r[j, 1], g_r[j, 2]
+        hj = g_q[j, 0], g_q[j, 1], g_q[j, 2]
+        for k in range(t_indptr[j], t_indptr[j + 1]):
+            i, w = t_rows[k], psi[t_entry[k]]
+            fj = fj[0] - w * g_r[i, 0], fj[1] - w * g_r[i, 1], fj[2] - w * g_r[i, 2]
+            hj = hj[0] - w * g_q[i, 0], hj[1] - w * g_q[i, 1], hj[2] - w * g_q[i, 2]
+        for c in range(3):
+            f[j, c] = fj[c]
+            h[j, c] = hj[c] + h_own[j, c]
+
+
 def hourglass_forces(control: HourglassControl, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """(f, h, E_hg): forces conjugate to the positions (N) and directors (N m), and the energy (J)."""
+    """(f, h, E_hg): forces conjugate to the positions (N) and directors (N m), and the energy (J).
+
+    Two gathers: one over each node's reconstruction (r, q and the gradients of E_hg), one over the
+    transposed operator (the forces)."""
     n = x.shape[0]
-    r, q = np.empty((n, 3)), np.empty((n, 3))
-    _residuals(control.indptr, control.partners, control.psi, x, control.r0, r)
-    _residuals(control.indptr, control.partners, control.psi, d, control.q0, q)
-    normal = np.einsum("ij,ij->i", r, d)
-    extra = control.k_n - control.k_t
-    g_r = control.k_t[:, None] * r + (extra * normal)[:, None] * d
-    g_q = control.k_d[:, None] * q
-    f, h = np.empty((n, 3)), np.empty((n, 3))
-    _transpose_gather(control.indptr, control.psi, control.t_indptr, control.t_rows, control.t_entry, g_r, f)
-    _transpose_gather(control.indptr, control.psi, control.t_indptr, control.t_rows, control.t_entry, g_q, h)
-    h += (extra * normal)[:, None] * r  # the normal split depends on d_I
-    energy = 0.5 * float(np.sum(control.k_t * np.einsum("ij,ij->i", r, r)) + np.sum(extra * normal**2)
-                         + np.sum(control.k_d * np.einsum("ij,ij->i", q, q)))
-    return f, h, energy
+    g_r, g_q, h_own, f, h = (np.empty((n, 3)) for _ in range(5))
+    energy = np.empty(n)
+    _node_gradients(control.indptr, control.partners, control.psi, x, d, control.r0, control.q0, control.k_t,
+                    control.k_n, control.k_d, g_r, g_q, h_own, energy)
+    _transpose_gathers(control.psi, control.t_indptr, control.t_rows, control.t_entry, g_r, g_q, h_own, f, h)
+    return f, h, float(np.sum(energy))
