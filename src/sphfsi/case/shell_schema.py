@@ -55,7 +55,6 @@ Poisson = Annotated[float, quantity("[]"), Field(gt=-1.0, lt=0.5)]
 DIRECTIONS = ("x", "y", "z")
 
 
-
 def _no_booleans(value):
     """A load value is a quantity or a list of them; `true` would otherwise be taken for 1."""
     items = value if isinstance(value, (list, tuple)) else [value]
@@ -65,6 +64,7 @@ def _no_booleans(value):
 
 
 LoadValue = Annotated[float | str | tuple[float | str, ...], BeforeValidator(_no_booleans)]
+
 
 class Plate(Section):
     """Flat plate [x0, x0 + lx] x [y0, y0 + ly] at z0 (``origin``), nx x ny cells, normal +z."""

@@ -34,6 +34,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..mls import mls_shape_functions
+from .layout import frames
 from .supports import stress_point_supports
 
 DEFAULT_BETA = 0.05  # lifts the spurious modes of a free plate; larger values stiffen strong curvature
@@ -58,10 +59,7 @@ class HourglassControl:
 
 def _node_frames(N: np.ndarray) -> np.ndarray:
     """(Nn, 3, 3) frames with columns T1, T2, N (T1 from the axis least aligned with N)."""
-    axis = np.eye(3)[np.argmin(np.abs(N), axis=1)]
-    t1 = axis - np.einsum("ij,ij->i", axis, N)[:, None] * N
-    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
-    return np.stack([t1, np.cross(N, t1), N], axis=2)
+    return frames(np.eye(3)[np.argmin(np.abs(N), axis=1)], N)
 
 
 @njit(parallel=True, cache=True)

@@ -161,20 +161,15 @@ def shell_advance(body: ShellBody, dt: float) -> None:
 
 
 def synchronised_velocities(body: ShellBody) -> tuple[np.ndarray, np.ndarray]:
-    """(v^n, omega^n) = the half-step velocities advanced by dt^{n-1/2} / 2 with the forces at t^n, then
-    tied."""
+    """(v^n, omega^n) = the half-step velocities kicked by dt^{n-1/2} / 2 with the forces at t^n, then
+    tied (the ties' constraint forces are not in the forces: without them two tied nodes would seem to
+    fly apart)."""
     model, state, forces = body.model, body.state, body.forces
-    half = 0.5 * state.dt_previous
-    v = state.v + half * (body.external_force - forces.force) / model.mass[:, None]
-    omega = state.omega + half * (body.external_moment - forces.moment) / model.rotary_inertia[:, None]
-    omega -= np.einsum("ij,ij->i", omega, state.d)[:, None] * state.d
-    fixed = model.fixed
-    v[fixed[:, :3]] = body.prescribed_velocity[fixed[:, :3]]
-    omega[fixed[:, 3:]] = 0.0
+    v, omega = state.v.copy(), state.omega.copy()
+    _kick(v, omega, state.d, body.external_force - forces.force, body.external_moment - forces.moment,
+          model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, 0.5 * state.dt_previous)
     if len(body.ties):
-        # the half kick, like the whole one, is followed by the ties: their constraint forces are not
-        # in the forces, and without them two tied nodes would seem to fly apart
-        _tie(v, omega, state.d, model.mass, model.rotary_inertia, fixed, body.prescribed_velocity, body.ties)
+        _tie(v, omega, state.d, model.mass, model.rotary_inertia, model.fixed, body.prescribed_velocity, body.ties)
     return v, omega
 
 
