@@ -5,15 +5,15 @@ import numpy as np
 
 from sphfsi.mls import ACTIVE, mls_shape_functions
 from sphfsi.shell.internal_forces import (
+    RESULTANT_WIDTH,
+    gather_nodal_forces,
     gauss_thickness_points,
     local_reference_maps,
-    RESULTANT_WIDTH,
-    nodal_internal_forces,
+    node_supports,
     positions_and_directors,
     reference_jacobians,
     resultant_views,
     stress_point_resultants,
-    transpose_supports,
 )
 from sphfsi.shell.supports import stress_point_supports
 
@@ -51,7 +51,7 @@ class Plate:
         self.thickness_weight = np.tile(w, (ns, 1))
         self.J0i = np.empty((ns, len(self.zeta), 3, 3))
         reference_jacobians(self.indptr, self.nodes, self.phi, self.dphi, self.X, self.N, self.zeta, self.J0i)
-        self.transposed = transpose_supports(self.indptr, self.nodes, len(self.X))
+        self.transposed = node_supports(self.indptr, self.nodes, self.phi, self.dphi, len(self.X))
         lo, hi = self.X.min(axis=0)[:2], self.X.max(axis=0)[:2]
         self.full_support_sp = np.all((xy - lo > 2 * h) & (hi - xy > 2 * h), axis=1)
         self.interior_nodes = np.all((self.X[:, :2] - lo > 4 * h) & (hi - self.X[:, :2] > 4 * h), axis=1)
@@ -74,5 +74,5 @@ class Plate:
     def forces(self, x, d):
         R, energy = self.resultant_rows(x, d)
         f, h = np.empty_like(x), np.empty_like(x)
-        nodal_internal_forces(*self.transposed, self.phi, self.dphi, R, f, h)
+        gather_nodal_forces(*self.transposed, R, f, h)
         return f, h, energy.sum()

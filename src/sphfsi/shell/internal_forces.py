@@ -385,18 +385,6 @@ def gather_nodal_forces(node_indptr, node_sp, node_weights, R, force_out, h_out)
         _store_nodal(i, f, h, force_out, h_out)
 
 
-@njit(parallel=True, cache=True)
-def nodal_internal_forces(node_indptr, node_entries, entry_sp, phi, dphi, R, force_out, h_out):
-    """:func:`gather_nodal_forces` through the entry indices of :func:`transpose_supports`, with phi and
-    dphi in stress-point order (the same sums in the same order)."""
-    for i in prange(node_indptr.shape[0] - 1):
-        f = h = zero4()
-        for k in range(node_indptr[i], node_indptr[i + 1]):
-            e = node_entries[k]
-            f, h = _add_entry(f, h, entry_sp[e], dphi[e, 0], dphi[e, 1], phi[e], R)
-        _store_nodal(i, f, h, force_out, h_out)
-
-
 def local_reference_maps(J0_inverse: np.ndarray, frame: np.ndarray) -> np.ndarray:
     """J0(zeta_g)^-1 T_s (Ns, Ng, 3, 3): with it, F T_s = G(zeta) (J0^-1 T_s) in one product, and the
     local strain and the stress resultants need no further change of axes."""
