@@ -77,12 +77,6 @@ def _cross(a, b):
 
 
 @njit(cache=True)
-def _plus_scaled(a, t, b):
-    """a + t b."""
-    return (a[0] + t * b[0], a[1] + t * b[1], a[2] + t * b[2])
-
-
-@njit(cache=True)
 def _divided(a, t):
     return (a[0] / t, a[1] / t, a[2] / t)
 
@@ -108,11 +102,6 @@ def _dot4(a, b):
 def _combination4(a, b, c, ta, tb, tc):
     """:func:`_combination` of four-lane 3-vectors."""
     return add4(add4(scaled4(a, ta), scaled4(b, tb)), scaled4(c, tc))
-
-
-@njit(cache=True)
-def _column(A, j):
-    return (A[0, j], A[1, j], A[2, j])
 
 
 @njit(cache=True)
