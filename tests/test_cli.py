@@ -114,7 +114,7 @@ def test_cases_lists_the_builtins(capsys):
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == [
         "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "dam-break-elastic-obstacle", "dam-break-lobovsky",
-        "dam-break-lobovsky-3d",
+        "dam-break-lobovsky-3d", "elastic-gate",
         "hydrostatic-2d", "plate-vibration", "pressurised-tank", "scordelis-lo-roof", "sphere-on-plate",
         "water-on-plate",
     ]

@@ -15,6 +15,7 @@ import numpy as np
 from .contact.fluid_shell import FluidShellContact
 from .contact.fluid_wall import FluidWallContact
 from .contact.rigid_contact import RigidContact
+from .contact.screen import ShellScreen
 from .fluid.stepping import FluidBody, FluidParameters, FluidState
 from .leakage import Leakage, Region
 from .particles import FLUID, WALL, ParticleSet, make_particles
@@ -139,6 +140,7 @@ def build_model(case) -> Model:
                        for spec, body in zip(case.shells, shells)]
     if fluid_body is not None and shells and np.any(particles.kind == FLUID):
         contact.append(FluidShellContact(fluid_body, shells, sphere_radius=0.5 * dx))
+        fluid_body.screen = ShellScreen(contact[-1], fluid_body.params.support_radius)
     if rigids:
         has_fluid = fluid_body is not None and bool(np.any(particles.kind == FLUID))
         contact.append(RigidContact(rigids, shells, shape_functions, fluid_body if has_fluid else None, 0.5 * dx))

@@ -9,12 +9,12 @@ measure, and the issue asks for the curve within their envelope plus 20 % of the
 
 import numpy as np
 import pytest
+from inside_shell import fluid_inside_shell
 from reference import reference_case
 
 from sphfsi.case.loader import load_case
 from sphfsi.io.checkpoint import load_checkpoint
 from sphfsi.io.history import read_history
-from sphfsi.particles import FLUID
 from sphfsi.run import run_case
 
 pytestmark = pytest.mark.slow
@@ -55,13 +55,7 @@ def test_no_water_enters_the_plate_or_leaves_the_tank(bent):
     left the tank, and the water's mass is exact."""
     summary, _, out = bent
     arrays, _ = load_checkpoint(out / "checkpoint.h5")
-    X, D = arrays["shell.obstacle.x"], arrays["shell.obstacle.d"]
-    water = arrays["x"][arrays["kind"] == FLUID]
-    offset = water[:, None, :] - X[None, :, :]
-    axial = np.einsum("fnk,nk->fn", offset, D)
-    lateral = np.linalg.norm(offset - axial[..., None] * D[None], axis=2)
-    beside = lateral <= 0.5 * 0.0073
-    assert not np.any(beside & (np.abs(axial) < 0.006)), "a particle inside the plate's thickness"
+    assert fluid_inside_shell(arrays, "obstacle", 0.5 * 0.0073, 0.006) == 0, "a particle inside the plate's thickness"
     assert summary["leakage"]["leaked_mass"] == 0.0
     assert summary["mass"]["column"]["final"] == summary["mass"]["column"]["initial"]
 

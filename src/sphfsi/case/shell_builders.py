@@ -105,7 +105,12 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
     state = initial_state(model, velocity)
     grav = np.zeros(3)
     grav[: len(gravity)] = gravity
-    return ShellBody(shell.name, model, state, tuple(loads), grav, prescribed, surface=surface)
+    mirror = np.zeros((len(X), 3))
+    for j, support in enumerate(shell.supports):
+        if support.kind == "symmetry":
+            normal = np.asarray(support.plane.normal, dtype=float)
+            mirror[select_nodes(X, support, f"{key}.supports[{j}]")] = normal / np.linalg.norm(normal)
+    return ShellBody(shell.name, model, state, tuple(loads), grav, prescribed, surface=surface, mirror_normal=mirror)
 
 
 def build_shells(case: Case) -> list[ShellBody]:

@@ -105,10 +105,12 @@ def free_edges(shell) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     neighbours). A node is on an edge when the tangential part of sum_J (X_J - X_I) over its neighbours
     (the nodes within 1.6 spacings) exceeds half a spacing: inside a surface the offsets cancel, on an
     edge they sum to about three spacings inward. Tied nodes (a cap's rim on a cylinder's end ring) are
-    not free."""
+    not free, nor is an edge on a symmetry plane (the offsets along the plane's normal are left out: the
+    mirror image's cancel them), while a corner of a free edge with such a plane stays on the free edge."""
     from scipy.spatial import cKDTree
 
     X, D = shell.model.X, shell.state.d
+    mirror = shell.mirror_normal
     spacing = largest_node_spacing(X)
     if spacing == 0.0:
         return np.zeros(0, np.int64), np.zeros(1, np.int64), np.zeros(0, np.int64)
@@ -120,6 +122,7 @@ def free_edges(shell) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         others = [j for j in others if j != node and np.linalg.norm(X[j] - X[node]) > 1e-9 * spacing]
         total = np.sum(X[others] - X[node], axis=0) if others else np.zeros(3)
         total -= (total @ D[node]) * D[node]
+        total -= (total @ mirror[node]) * mirror[node]  # the mirror image's offsets cancel these
         if not tied[node] and np.linalg.norm(total) > EDGE_IMBALANCE_IN_SPACING * spacing:
             edges.append(node)
             members.append(others)
@@ -129,9 +132,10 @@ def free_edges(shell) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def _edge_directions(x, d, edges, indptr, neighbours, out):
+def _edge_directions(x, d, edges, indptr, neighbours, mirror, out):
     """The outward edge direction of each edge node at the current shape: minus the tangential part of
-    sum_J (x_J - x_I), normalised (written into ``out`` at the edge nodes)."""
+    sum_J (x_J - x_I), less its part along the node's symmetry-plane normal ``mirror`` (0 if none),
+    normalised (written into ``out`` at the edge nodes)."""
     for k in range(edges.shape[0]):
         i = edges[k]
         t0 = t1 = t2 = 0.0
@@ -142,6 +146,8 @@ def _edge_directions(x, d, edges, indptr, neighbours, out):
             t2 += x[j, 2] - x[i, 2]
         a = t0 * d[i, 0] + t1 * d[i, 1] + t2 * d[i, 2]
         t0, t1, t2 = t0 - a * d[i, 0], t1 - a * d[i, 1], t2 - a * d[i, 2]
+        b = t0 * mirror[i, 0] + t1 * mirror[i, 1] + t2 * mirror[i, 2]
+        t0, t1, t2 = t0 - b * mirror[i, 0], t1 - b * mirror[i, 1], t2 - b * mirror[i, 2]
         norm = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
         if norm > 0.0:
             out[i, 0], out[i, 1], out[i, 2] = -t0 / norm, -t1 / norm, -t2 / norm
@@ -159,6 +165,7 @@ class FluidShellContact:
         self.disc_radius = np.concatenate([np.full(s.n_nodes, 0.5 * s.model.spacing) for s in self.shells])
         self.half_height = np.concatenate([np.full(s.n_nodes, 0.5 * s.model.thickness) for s in self.shells])
         self.node_mass = np.concatenate([s.model.mass for s in self.shells])
+        self.mirror_normal = np.concatenate([s.mirror_normal for s in self.shells])
         patches = [s.surface.patch.astype(np.int64) if s.surface is not None else np.zeros(s.n_nodes, np.int64)
                    for s in self.shells]
         patch_offsets = np.cumsum([0] + [int(p.max()) + 1 for p in patches])
@@ -198,6 +205,14 @@ class FluidShellContact:
         speed += max(float(np.sqrt(np.max(np.einsum("ij,ij->i", s.state.v, s.state.v)))) for s in self.shells)
         return DETECTION_SAFETY * self.margin / speed if speed > 0.0 else math.inf
 
+    def edge_directions(self, x_nodes: np.ndarray, d_nodes: np.ndarray) -> np.ndarray:
+        """(M, 3): each free-edge node's outward direction in its tangent plane at the current shape, 0 at
+        the other nodes."""
+        edge_out = np.zeros_like(x_nodes)
+        for nodes, indptr, neighbours in self.edges:
+            _edge_directions(x_nodes, d_nodes, nodes, indptr, neighbours, self.mirror_normal, edge_out)
+        return edge_out
+
     def solve(self, clock, dt: float) -> None:
         ps = self.fluid.particles
         x_nodes = np.concatenate([s.state.x for s in self.shells])
@@ -205,9 +220,7 @@ class FluidShellContact:
         v_nodes = np.concatenate([s.state.v for s in self.shells])
         fluid_index, node_index = candidates(ps.x, ps.kind, x_nodes, self.reach)
         keys = ps.ids[fluid_index].astype(np.int64) * int(self.offsets[-1]) + node_index
-        edge_out = np.zeros_like(x_nodes)
-        for nodes, indptr, neighbours in self.edges:
-            _edge_directions(x_nodes, d_nodes, nodes, indptr, neighbours, edge_out)
+        edge_out = self.edge_directions(x_nodes, d_nodes)
         rim = beyond_the_rim(ps.x, x_nodes, edge_out, fluid_index, node_index, self.disc_radius)
         sign = self._sides(keys, ps.x, x_nodes, d_nodes, fluid_index, node_index, rim)
         gap, normal = pair_geometry(ps.x, x_nodes, d_nodes, fluid_index, node_index, sign, self.sphere_radius,

@@ -16,13 +16,13 @@ import math
 import numpy as np
 
 from ..particles import FLUID
-from .rates import shepard_average
+from .rates import shepard_average, unscreened
 
 
 def pressure_noise(x, p, m, rho, kind, neighbours, counts, h) -> float:
     """The volume-weighted RMS of p - <p> over the fluid particles (Pa); 0 without fluid."""
     smooth = np.empty(x.shape[0])
-    shepard_average(p, x, m, rho, kind, neighbours, counts, h, smooth)
+    shepard_average(p, x, m, rho, kind, neighbours, counts, h, smooth, *unscreened(x.shape[0]))
     fluid = kind == FLUID
     if not fluid.any():
         return 0.0

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit, prange
 
 from ..kernels import b3_shape, gradient_factor_scaled, normalisation
@@ -51,7 +52,7 @@ def pressure_terms(p, rho, m, pressure_term, volume):
 
 def momentum_rate(
     x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, delta,
-    gravity, accel, accel_viscous, signal, grad_rho, factors,
+    gravity, accel, accel_viscous, signal, grad_rho, factors, screened=None, blocked=None,
 ):
     """One pass over the pairs at x^n, v^{n-1/2}:
 
@@ -68,18 +69,26 @@ def momentum_rate(
     The pair loop is compiled once per dimension (``dim`` a constant in it), so that 2D code carries
     no third component.
     """
+    if screened is None:
+        screened, blocked = unscreened(x.shape[0])
     return _MOMENTUM[x.shape[1]](
         x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, delta,
-        gravity, accel, accel_viscous, signal, grad_rho, factors,
+        gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
     )
+
+
+def unscreened(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The screen of a fluid with no shell: no row has a screened pair."""
+    return np.zeros(n, dtype=np.bool_), np.zeros((1, 1), dtype=np.bool_)
 
 
 @njit(inline="always", cache=True)
 def _momentum_of(
-    i, dim, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, inverse_h,
-    sigma_over_h, support2, alpha, beta, nu, laminar, diffuse, gravity, accel, accel_viscous, signal, grad_rho, factors,
+    i, dim, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu,
+    delta, gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
 ):
-    """The pair sums of :func:`momentum_rate` for particle ``i``."""
+    """The pair sums of :func:`momentum_rate` for particle ``i``; pairs a shell screens
+    (:mod:`sphfsi.contact.screen`) are left out, and their F_ij set to 0 so that continuity skips them."""
     if kind[i] != FLUID:
         for k in range(dim):
             accel[i, k] = 0.0
@@ -87,6 +96,11 @@ def _momentum_of(
             grad_rho[i, k] = 0.0
         signal[i] = 0.0
         return
+    inverse_h = 1.0 / h
+    sigma_over_h = normalisation(dim, h) / h
+    support2 = 4.0 * h * h
+    laminar = nu > 0.0
+    diffuse = delta > 0.0
     xi0, xi1, xi2 = component_of(x, i, 0, dim), component_of(x, i, 1, dim), component_of(x, i, 2, dim)
     vi0, vi1, vi2 = component_of(v, i, 0, dim), component_of(v, i, 1, dim), component_of(v, i, 2, dim)
     a0 = a1 = a2 = 0.0
@@ -95,7 +109,11 @@ def _momentum_of(
     g0 = g1 = g2 = 0.0
     mu_max = 0.0
     pi_term = pressure_term[i]
+    screened_row = screened[i]
     for s in range(counts[i]):
+        if screened_row and blocked[i, s]:
+            factors[i, s] = 0.0
+            continue
         j = neighbours[i, s]
         d0 = xi0 - component_of(x, j, 0, dim)
         d1 = xi1 - component_of(x, j, 1, dim)
@@ -162,48 +180,36 @@ def _momentum_of(
 @njit(parallel=True, cache=True)
 def _momentum_1d(
     x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, delta,
-    gravity, accel, accel_viscous, signal, grad_rho, factors,
+    gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
 ):
-    sigma_over_h = normalisation(1, h) / h
-    inverse_h = 1.0 / h
-    support2 = 4.0 * h * h
     for i in prange(x.shape[0]):
         _momentum_of(
-            i, 1, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, inverse_h,
-            sigma_over_h, support2, alpha, beta, nu, nu > 0.0, delta > 0.0, gravity, accel, accel_viscous, signal,
-            grad_rho, factors,
+            i, 1, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta,
+            nu, delta, gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
         )
 
 
 @njit(parallel=True, cache=True)
 def _momentum_2d(
     x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, delta,
-    gravity, accel, accel_viscous, signal, grad_rho, factors,
+    gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
 ):
-    sigma_over_h = normalisation(2, h) / h
-    inverse_h = 1.0 / h
-    support2 = 4.0 * h * h
     for i in prange(x.shape[0]):
         _momentum_of(
-            i, 2, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, inverse_h,
-            sigma_over_h, support2, alpha, beta, nu, nu > 0.0, delta > 0.0, gravity, accel, accel_viscous, signal,
-            grad_rho, factors,
+            i, 2, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta,
+            nu, delta, gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
         )
 
 
 @njit(parallel=True, cache=True)
 def _momentum_3d(
     x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, delta,
-    gravity, accel, accel_viscous, signal, grad_rho, factors,
+    gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
 ):
-    sigma_over_h = normalisation(3, h) / h
-    inverse_h = 1.0 / h
-    support2 = 4.0 * h * h
     for i in prange(x.shape[0]):
         _momentum_of(
-            i, 3, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, inverse_h,
-            sigma_over_h, support2, alpha, beta, nu, nu > 0.0, delta > 0.0, gravity, accel, accel_viscous, signal,
-            grad_rho, factors,
+            i, 3, x, v, rho, pressure_term, volume, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta,
+            nu, delta, gravity, accel, accel_viscous, signal, grad_rho, factors, screened, blocked,
         )
 
 
@@ -301,7 +307,7 @@ _CONTINUITY = {1: _continuity_1d, 2: _continuity_2d, 3: _continuity_3d}
 
 
 @njit(parallel=True, cache=True)
-def shepard_average(values, x, m, rho, kind, neighbours, counts, h, out):
+def shepard_average(values, x, m, rho, kind, neighbours, counts, h, out, screened, blocked):
     """``out`` (N,): the Shepard average of ``values`` over the fluid, j = i included,
     ``<f>_i = sum_j f_j W_ij V_j / sum_j W_ij V_j`` with ``V_j = m_j / rho_j``; walls keep their value.
 
@@ -320,7 +326,7 @@ def shepard_average(values, x, m, rho, kind, neighbours, counts, h, out):
         den = own
         for s in range(counts[i]):
             j = neighbours[i, s]
-            if kind[j] != FLUID:
+            if kind[j] != FLUID or (screened[i] and blocked[i, s]):
                 continue
             r2 = 0.0
             for k in range(dim):

@@ -34,7 +34,7 @@ from numba import njit
 
 from .energy import fluid_energies
 from .eos import pressure_cut
-from .rates import continuity_rate, momentum_rate, pressure_terms, shepard_average, update_pressure
+from .rates import continuity_rate, momentum_rate, pressure_terms, shepard_average, unscreened, update_pressure
 from .timestep import stable_time_step
 from .walls import extrapolate_wall_state, wall_particle_forces
 from ..neighbours import (
@@ -140,9 +140,10 @@ def make_workspace(state: FluidState, params: FluidParameters) -> Workspace:
     )
 
 
-def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, clock) -> float:
+def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, clock, screen=None) -> float:
     """Phases 1-4 at t^n = ``clock.time``: neighbours, pressures, accelerations a^n; returns the fluid's
-    stable step (s), at most 10 % above the last one."""
+    stable step (s), at most 10 % above the last one. ``screen`` (:class:`sphfsi.contact.screen.ShellScreen`)
+    removes the pairs across shells from every pair sum."""
     if params.reorder_every and clock.step % params.reorder_every == 0:
         state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
         ws.fluid_mask = state.particles.kind == FLUID
@@ -158,13 +159,17 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
         ws.neighbours.skin = skin
         ws.capacity = ws.neighbours.capacity
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
+    if screen is not None:
+        screened, blocked = screen.update(ps.x, nb, counts, params.support_radius)
+    else:
+        screened, blocked = unscreened(ps.n)
     if params.shepard_every and clock.step > 0 and clock.step % params.shepard_every == 0:
-        shepard_average(ps.rho, ps.x, ps.m, ps.rho, ps.kind, nb, counts, params.h, ws.scratch)
+        shepard_average(ps.rho, ps.x, ps.m, ps.rho, ps.kind, nb, counts, params.h, ws.scratch, screened, blocked)
         ps.rho[:] = ws.scratch
     update_pressure(ps.rho, ps.rho0, ps.c0, ps.kind, params.background_pressure, params.pressure_min, ps.p)
     extrapolate_wall_state(
         ps.x, ps.v, ps.rho, ps.p, ps.m, ps.kind, ps.no_slip, ps.wall_normal, ps.rho0, ps.c0, nb, counts, params.h,
-        params.gravity, params.background_pressure, params.pressure_min, ws.v_mirror, ws.v_ghost,
+        params.gravity, params.background_pressure, params.pressure_min, ws.v_mirror, ws.v_ghost, screened, blocked,
     )
     pressure_terms(ps.p, ps.rho, ps.m, ws.pressure_term, ws.volume)
     if ws.factors.shape != nb.shape:
@@ -172,7 +177,7 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
     momentum_rate(
         ps.x, ps.v, ps.rho, ws.pressure_term, ws.volume, ps.m, ps.c0, ps.kind, ws.v_mirror, ws.v_ghost, nb, counts,
         params.h, params.alpha, params.beta, params.viscosity, params.delta, params.gravity, ws.accel,
-        ws.accel_viscous, ws.signal, ws.grad_rho, ws.factors,
+        ws.accel_viscous, ws.signal, ws.grad_rho, ws.factors, screened, blocked,
     )
     dt = stable_time_step(ws.signal, ws.accel, ws.fluid_mask, params.h, params.cfl, params.viscosity)
     if not np.isfinite(dt):
@@ -258,13 +263,14 @@ class FluidBody:
         self.state = state
         self.params = params
         self.ws = make_workspace(state, params)
+        self.screen = None  # the shells' screen (sphfsi.contact.screen), set where shells share the fluid
 
     @property
     def particles(self) -> ParticleSet:
         return self.state.particles
 
     def forces(self, clock) -> float:
-        return compute_forces(self.state, self.params, self.ws, clock)
+        return compute_forces(self.state, self.params, self.ws, clock, self.screen)
 
     def kick(self, clock, dt: float) -> None:
         kick(self.state, self.ws, clock, dt)

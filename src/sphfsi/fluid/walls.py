@@ -58,10 +58,11 @@ from .viscosity import monaghan_mu, monaghan_pi, morris_coefficient
 @njit(parallel=True, cache=True)
 def extrapolate_wall_state(
     x, v, rho, p, m, kind, no_slip, wall_normal, rho0, c0, neighbours, counts, h, gravity, background_pressure,
-    pressure_min, v_mirror, v_ghost,
+    pressure_min, v_mirror, v_ghost, screened, blocked,
 ):
     """Writes ``p``, ``rho``, ``v_mirror`` (artificial viscosity) and ``v_ghost`` (laminar viscosity) of
-    every wall particle."""
+    every wall particle, from the fluid it sees: pairs a shell screens (:mod:`sphfsi.contact.screen`)
+    are left out, so a wall particle covered by a shell takes no pressure from the water beyond it."""
     n, dim = x.shape
     sigma = normalisation(dim, h)
     for w in prange(n):
@@ -74,7 +75,7 @@ def extrapolate_wall_state(
         nf0 = nf1 = nf2 = 0.0  # sum_f V_f (x_f - x_w) W_wf, towards the fluid
         for s in range(counts[w]):
             f = neighbours[w, s]
-            if kind[f] != FLUID:
+            if kind[f] != FLUID or (screened[w] and blocked[w, s]):
                 continue
             d0 = component(x, w, 0) - component(x, f, 0)
             d1 = component(x, w, 1) - component(x, f, 1)

@@ -67,6 +67,9 @@ class ShellBody:
     prescribed_velocity: np.ndarray | None = None  # (Nn, 3), m/s, used on fixed translations
     surface: object = None  # the ShellSurface it was built on (stress-point positions for output)
     ties: np.ndarray | None = None  # (K, 2) node pairs moving as one (default: the surface's ties)
+    # (Nn, 3): the unit normal of the symmetry plane a node lies on, 0 elsewhere; the shell continues
+    # as its mirror image there, so an edge along that plane is not free
+    mirror_normal: np.ndarray | None = None
     forces_now: ShellForces | None = None  # at t^n, from :meth:`forces`
     external_force: np.ndarray | None = None
     external_moment: np.ndarray | None = None
@@ -83,6 +86,8 @@ class ShellBody:
         if self.ties is None:
             self.ties = self.surface.ties if self.surface is not None else np.zeros((0, 2), dtype=np.int64)
         self.ties = np.ascontiguousarray(self.ties, dtype=np.int64)
+        if self.mirror_normal is None:
+            self.mirror_normal = np.zeros((n, 3))
 
     @property
     def n_nodes(self) -> int:

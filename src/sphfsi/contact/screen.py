@@ -1,0 +1,176 @@
+"""Fluid pairs across an intact shell are removed: a shell screens the kernel.
+
+The fluid feels a shell only through pinball contact (:mod:`sphfsi.contact.fluid_shell`); its kernel
+must not reach through it. Without a screen, water on both sides of a plate interacts through the plate,
+and wall particles that a shell covers (a symmetry wall running on beside a gate, behind it or inside its
+thickness) take the fluid's pressure by extrapolation and push on the water where there is no water to
+push: in ``elastic-gate`` that boundary work was 98 % of a 2.7 % gap in the energy budget.
+
+A listed pair (i, j) is screened by node k (position x_k, director d_k, half thickness H_k, screen
+radius R_k) when
+
+* the segment x_i -> x_j crosses the node's tangent plane, s_i = (x_i - x_k) . d_k and s_j of opposite
+  signs, at a point p = x_i + s_i / (s_i - s_j) (x_j - x_i) within R_k of the node in that plane; or
+* an end lies inside the shell beside the node: |s| < H_k and its distance from the director line within
+  R_k.
+
+R_k is the node spacing over sqrt 2: the squares of a lattice of spacing Delta centred on its nodes are
+covered by discs of radius Delta / sqrt 2, so no segment slips between the nodes' discs. At a free edge
+the screen ends where the shell does, at its rim: a node on the edge screens nothing farther than H_k
+beyond it along its outward direction e_k (the rim of :mod:`sphfsi.contact.fluid_shell`), so water
+flowing round the edge of a plate (under a gate) keeps its kernel. On a symmetry plane the shell goes
+on as its mirror image: a node there screens out to any distance along the plane's normal m_k (the
+wall particles of a free-slip wall on that plane stand for the mirrored water). Only nodes
+within the kernel's support plus R + H of x_i can screen a pair of row i, and the test is symmetric in i
+and j, so rows i and j agree. Rows with no node near are not visited by the pair loops' test at all.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .fluid_shell import candidates, largest_node_spacing
+
+
+class ShellScreen:
+    """The screen of the shells of ``contact`` (:class:`sphfsi.contact.fluid_shell.FluidShellContact`),
+    for the fluid's neighbour list (rebuilt each step: shells move)."""
+
+    def __init__(self, contact, support_radius: float):
+        self.contact = contact
+        self.shells = list(contact.shells)
+        self.radius = np.concatenate([
+            np.full(s.n_nodes, largest_node_spacing(s.model.X) / math.sqrt(2.0)) for s in self.shells
+        ]) if self.shells else np.zeros(0)
+        self.half_height = np.concatenate([np.full(s.n_nodes, 0.5 * s.model.thickness) for s in self.shells]) \
+            if self.shells else np.zeros(0)
+        self.reach = support_radius + (float(self.radius.max() + self.half_height.max()) if self.shells else 0.0)
+        self.screened = np.zeros(0, dtype=np.bool_)
+        self.blocked = np.zeros((0, 0), dtype=np.bool_)
+        self.side = np.zeros(0, dtype=np.int8)
+        self.inside = np.zeros(0, dtype=np.bool_)
+
+    def update(self, x: np.ndarray, neighbours: np.ndarray, counts: np.ndarray, support_radius: float):
+        """(screened (N,) bool, blocked (N, capacity) bool) for the pairs at positions ``x``: row i has
+        a screened pair when ``screened[i]``; then ``blocked[i, s]`` says which."""
+        n = x.shape[0]
+        if self.screened.shape != (n,):
+            self.screened = np.zeros(n, dtype=np.bool_)
+        if self.blocked.shape != neighbours.shape:
+            self.blocked = np.zeros(neighbours.shape, dtype=np.bool_)
+        self.screened[:] = False
+        if not self.shells or n == 0:
+            return self.screened, self.blocked
+        x_nodes = np.concatenate([s.state.x for s in self.shells])
+        d_nodes = np.concatenate([s.state.d for s in self.shells])
+        if x.shape[1] != 3:
+            return self.screened, self.blocked
+        edge_out = self.contact.edge_directions(x_nodes, d_nodes)
+        rows, nodes = candidates(x, np.zeros(n, dtype=np.int8), x_nodes, self.reach)
+        if rows.size == 0:
+            return self.screened, self.blocked
+        first = np.searchsorted(rows, np.arange(n + 1)).astype(np.int64)
+        if self.side.shape != (n,):
+            self.side, self.inside = np.zeros(n, dtype=np.int8), np.zeros(n, dtype=np.bool_)
+        mirror = self.contact.mirror_normal
+        _sides(x, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius, self.half_height, self.side,
+               self.inside)
+        _screen_rows(x, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius,
+                     self.half_height, support_radius * support_radius, self.side, self.inside, self.screened,
+                     self.blocked)
+        return self.screened, self.blocked
+
+
+@njit(inline="always", cache=True)
+def _within(e0, e1, e2, ek, mk, half_height, r2) -> bool:
+    """The in-plane offset e from node k lies on its part of the screen: |e| <= R_k, not counting its part
+    along the node's symmetry-plane normal m_k (the shell's mirror image continues it), and
+    e . e_k <= H_k."""
+    along = e0 * mk[0] + e1 * mk[1] + e2 * mk[2]
+    f0, f1, f2 = e0 - along * mk[0], e1 - along * mk[1], e2 - along * mk[2]
+    return f0 * f0 + f1 * f1 + f2 * f2 <= r2 and e0 * ek[0] + e1 * ek[1] + e2 * ek[2] <= half_height
+
+
+@njit(inline="always", cache=True)
+def _inside(x, end, s, xk, dk, ek, mk, half_height, r2) -> bool:
+    """Point ``end``, at height ``s`` over node k's plane, lies inside the shell beside the node."""
+    if abs(s) >= half_height:
+        return False
+    e0 = x[end, 0] - xk[0] - s * dk[0]
+    e1 = x[end, 1] - xk[1] - s * dk[1]
+    e2 = x[end, 2] - xk[2] - s * dk[2]
+    return _within(e0, e1, e2, ek, mk, half_height, r2)
+
+
+@njit(inline="always", cache=True)
+def _screens(x, i, j, xk, dk, ek, mk, radius, half_height) -> bool:
+    """Node k (at ``xk``, director ``dk``) screens the pair (i, j)."""
+    si = sj = 0.0
+    for c in range(3):
+        si += (x[i, c] - xk[c]) * dk[c]
+        sj += (x[j, c] - xk[c]) * dk[c]
+    r2 = radius * radius
+    if _inside(x, i, si, xk, dk, ek, mk, half_height, r2) or _inside(x, j, sj, xk, dk, ek, mk, half_height, r2):
+        return True
+    if si * sj >= 0.0:
+        return False
+    t = si / (si - sj)
+    # p - x_k lies in the tangent plane
+    e0 = x[i, 0] + t * (x[j, 0] - x[i, 0]) - xk[0]
+    e1 = x[i, 1] + t * (x[j, 1] - x[i, 1]) - xk[1]
+    e2 = x[i, 2] + t * (x[j, 2] - x[i, 2]) - xk[2]
+    return _within(e0, e1, e2, ek, mk, half_height, r2)
+
+
+@njit(parallel=True, cache=True)
+def _sides(x, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height, side, inside):
+    """``side`` (N,): the sign of (x_i - x_k) . d_k at the nearest node k (0 with no node near);
+    ``inside`` (N,): the particle lies inside the shell beside some node."""
+    for i in prange(x.shape[0]):
+        side[i] = 0
+        inside[i] = False
+        nearest = np.inf
+        for e in range(first[i], first[i + 1]):
+            k = nodes[e]
+            s = 0.0
+            r2 = 0.0
+            for c in range(3):
+                s += (x[i, c] - x_nodes[k, c]) * d_nodes[k, c]
+                r2 += (x[i, c] - x_nodes[k, c]) ** 2
+            if r2 < nearest:
+                nearest = r2
+                side[i] = 1 if s >= 0.0 else -1
+            if _inside(x, i, s, x_nodes[k], d_nodes[k], edge_out[k], mirror[k], half_height[k], radius[k] ** 2):
+                inside[i] = True
+
+
+@njit(parallel=True, cache=True)
+def _screen_rows(x, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height,
+                 support2, side, inside, screened, blocked):
+    """Both ends of a screened pair lie within reach of a node, so both have a side; a pair on one side
+    (the same sign at each end's nearest node) crosses no part of the shell shorter than the kernel's
+    support, and only pairs whose sides differ are tested node by node."""
+    for i in prange(x.shape[0]):
+        if first[i + 1] == first[i]:
+            continue
+        any_blocked = False
+        for s in range(counts[i]):
+            j = neighbours[i, s]
+            hit = inside[i] or inside[j]
+            if not hit and side[i] * side[j] < 0:
+                r2 = 0.0
+                for c in range(3):
+                    r2 += (x[i, c] - x[j, c]) ** 2
+                if r2 < support2:
+                    for e in range(first[i], first[i + 1]):
+                        k = nodes[e]
+                        if _screens(x, i, j, x_nodes[k], d_nodes[k], edge_out[k], mirror[k], radius[k],
+                                    half_height[k]):
+                            hit = True
+                            break
+            blocked[i, s] = hit
+            any_blocked = any_blocked or hit
+        screened[i] = any_blocked

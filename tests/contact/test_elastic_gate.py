@@ -1,0 +1,109 @@
+"""Water column released through an elastic rubber gate (Antoci, Gallati & Sibilla 2007): the built-in
+case ``elastic-gate``, a 3D strip of the 2D experiment, run with its defaults.
+
+Reference: the displacements of the gate's free end measured by Antoci et al. 2007 and those of two
+published models of the experiment, Yang et al. 2012 (SPH-FEM) and Khayyer et al. 2018 (ISPH-SPH), as
+digitised in Ng et al. 2020 (tests/data/antoci_2007_elastic_gate.csv; setup in reference.json case 3).
+The models agree with each other better than with the experiment: after 0.16 s both stay 25-35 % below
+the measured opening. The measure here is that spread: this model must be no further from the
+experiment than the published models are, and must lie within their envelope.
+"""
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from inside_shell import fluid_inside_shell
+
+from sphfsi.case.loader import load_case
+from sphfsi.io.checkpoint import load_checkpoint
+from sphfsi.io.history import read_history
+from sphfsi.run import run_case
+
+pytestmark = pytest.mark.slow
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "antoci_2007_elastic_gate.csv"
+EXPERIMENT = "antoci_2007_experiment"
+MODELS = ("yang_2012_sph_fem", "khayyer_2018_isph_sph")
+
+
+@pytest.fixture(scope="module")
+def opened(tmp_path_factory):
+    out = tmp_path_factory.mktemp("elastic_gate")
+    summary = run_case(load_case("elastic-gate"), out, quiet=True)
+    return summary, read_history(out / "history.csv"), out
+
+
+def series(source: str, component: str) -> tuple[np.ndarray, np.ndarray]:
+    with DATA.open() as f:
+        rows = [r for r in csv.DictReader(line for line in f if not line.startswith("#"))]
+    points = [(float(r["t"]), float(r["displacement"])) for r in rows
+              if r["source"] == source and r["component"] == component]
+    t, d = np.array(points).T
+    return t, d
+
+
+@pytest.mark.parametrize("component", ["x", "z"])
+def test_no_further_from_the_experiment_than_the_published_models(opened, component):
+    """At each measured instant in 0.04-0.36 s, |tip - experiment| is at most the larger of the two
+    models' deviations there plus 5 % of the measured peak (measured: at most 2.5 % beyond, for z at
+    0.12 s; everywhere else closer to the experiment than the further model)."""
+    _, history, _ = opened
+    t_exp, measured = series(EXPERIMENT, component)
+    within = (t_exp >= 0.04) & (t_exp <= 0.36)
+    t_exp, measured = t_exp[within], measured[within]
+    tip = np.interp(t_exp, history["time"], history[f"tip_{component}"])
+    models = [np.interp(t_exp, *series(name, component)) for name in MODELS]
+    allowed = np.max([np.abs(m - measured) for m in models], axis=0) + 0.05 * measured.max()
+    assert np.all(np.abs(tip - measured) <= allowed), (
+        f"t = {t_exp}, tip - experiment = {tip - measured}, allowed {allowed}"
+    )
+
+
+@pytest.mark.parametrize("component", ["x", "z"])
+def test_within_the_published_models_envelope(opened, component):
+    """At every history sample in 0.02-0.35 s (where both models have data) the tip lies within the two
+    models' envelope widened by 10 % of the measured peak, about their own difference at the peak
+    (measured: at most 2.8 % outside for x, 4.3 % for z); its largest value lies within their peaks'
+    spread plus 5 %, within 0.02 s of their peak times (measured 0.0397 m at 0.114 s against 0.0393
+    and 0.0427 m at 0.120 and 0.115 s)."""
+    _, history, _ = opened
+    t = history["time"]
+    tip = history[f"tip_{component}"]
+    window = (t >= 0.02) & (t <= 0.35)
+    curves = [series(name, component) for name in MODELS]
+    values = np.array([np.interp(t[window], x, y) for x, y in curves])
+    margin = 0.1 * series(EXPERIMENT, component)[1].max()
+    low, high = values.min(axis=0) - margin, values.max(axis=0) + margin
+    inside = (tip[window] >= low) & (tip[window] <= high)
+    assert np.all(inside), f"outside at t = {t[window][~inside]}"
+    peaks = [float(y.max()) for _, y in curves]
+    times = [float(x[np.argmax(y)]) for x, y in curves]
+    assert 0.95 * min(peaks) <= float(tip.max()) <= 1.05 * max(peaks)
+    assert min(times) - 0.02 <= t[np.argmax(tip)] <= max(times) + 0.02
+
+
+def test_no_water_through_the_gate_or_out_of_the_tank(opened):
+    """At the end no fluid particle's centre is inside the gate's thickness beside a node, nothing has
+    left the tank, and the water's mass is exact."""
+    summary, _, out = opened
+    arrays, _ = load_checkpoint(out / "checkpoint.h5")
+    assert fluid_inside_shell(arrays, "gate", 0.5 * 0.0025, 0.0025) == 0, "a particle inside the gate's thickness"
+    assert summary["leakage"]["leaked_mass"] == 0.0
+    assert summary["mass"]["column"]["final"] == summary["mass"]["column"]["initial"]
+
+
+ENERGY_GAP = (
+    "measured 2.7 % at 0.12 s: the fluid-fluid pairs conserve energy to 1e-8 of the pressure work, and "
+    "the whole gap is the work of fluid-wall pairs, 98 % of it from the strip's side-wall particles beside "
+    "and behind the gate (x >= A), which take the fluid's pressure by extrapolation and push back on the "
+    "water as the gate opens; pairs across an intact shell are still to be removed"
+)
+
+
+@pytest.mark.xfail(strict=True, reason=ENERGY_GAP)
+def test_energy_budget(opened):
+    summary, _, _ = opened
+    assert summary["energy"]["max_relative_error"] < 0.02
