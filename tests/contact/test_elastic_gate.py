@@ -48,8 +48,9 @@ def series(source: str, component: str) -> tuple[np.ndarray, np.ndarray]:
 @pytest.mark.parametrize("component", ["x", "z"])
 def test_no_further_from_the_experiment_than_the_published_models(opened, component):
     """At each measured instant in 0.04-0.36 s, |tip - experiment| is at most the larger of the two
-    models' deviations there plus 5 % of the measured peak (measured: at most 2.5 % beyond, for z at
-    0.12 s; everywhere else closer to the experiment than the further model)."""
+    models' deviations there plus 5 % of the measured peak (measured before the shell screen was added:
+    at most 2.5 % beyond, for z at 0.12 s; everywhere else closer to the experiment than the further
+    model)."""
     _, history, _ = opened
     t_exp, measured = series(EXPERIMENT, component)
     within = (t_exp >= 0.04) & (t_exp <= 0.36)
@@ -66,9 +67,9 @@ def test_no_further_from_the_experiment_than_the_published_models(opened, compon
 def test_within_the_published_models_envelope(opened, component):
     """At every history sample in 0.02-0.35 s (where both models have data) the tip lies within the two
     models' envelope widened by 10 % of the measured peak, about their own difference at the peak
-    (measured: at most 2.8 % outside for x, 4.3 % for z); its largest value lies within their peaks'
-    spread plus 5 %, within 0.02 s of their peak times (measured 0.0397 m at 0.114 s against 0.0393
-    and 0.0427 m at 0.120 and 0.115 s)."""
+    (measured before the shell screen was added: at most 2.8 % outside for x, 4.3 % for z); its largest
+    value lies within their peaks' spread plus 5 %, within 0.02 s of their peak times (measured then:
+    0.0397 m at 0.114 s against 0.0393 and 0.0427 m at 0.120 and 0.115 s)."""
     _, history, _ = opened
     t = history["time"]
     tip = history[f"tip_{component}"]
@@ -96,10 +97,12 @@ def test_no_water_through_the_gate_or_out_of_the_tank(opened):
 
 
 ENERGY_GAP = (
-    "measured 2.7 % at 0.12 s: the fluid-fluid pairs conserve energy to 1e-8 of the pressure work, and "
-    "the whole gap is the work of fluid-wall pairs, 98 % of it from the strip's side-wall particles beside "
-    "and behind the gate (x >= A), which take the fluid's pressure by extrapolation and push back on the "
-    "water as the gate opens; pairs across an intact shell are still to be removed"
+    "measured 2.7 % at 0.12 s before the shell screen: the fluid-fluid pairs conserve energy to 1e-8 of "
+    "the pressure work, and the whole gap was the work of fluid-wall pairs, 98 % of it (at 0.03 s) from "
+    "the strip's side-wall particles beside and behind the gate (x >= A), which took the fluid's pressure "
+    "by extrapolation and pushed back on the water as the gate opened; the screen cuts those pairs (at "
+    "0.03 s the wall pairs' work went from -8.7e-5 J to +3.0e-5 J); the whole run with it is still to be "
+    "measured"
 )
 
 
