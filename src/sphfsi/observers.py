@@ -200,7 +200,7 @@ def _probe_values(model: Model) -> list[float]:
             nb = ws.neighbours
             wall_particle_forces(
                 ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ws.v_mirror, ws.v_ghost, nb.neighbours, nb.counts,
-                params.h, params.alpha, params.beta, params.viscosity, ws.wall_force,
+                params.h, params.alpha, params.beta, params.viscosity, ws.wall_force, ws.screened, ws.blocked,
             )
         wall_force = ws.wall_force
     ps = model.particles

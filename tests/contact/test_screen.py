@@ -26,9 +26,9 @@ NO_EDGE = np.zeros(3)
 R, H = 0.01, 0.001  # screen radius and half thickness
 
 
-def screens(a, b, edge=NO_EDGE, mirror=NO_EDGE) -> bool:
+def screens(a, b, edge=NO_EDGE, mirror=NO_EDGE, walls=(False, False)) -> bool:
     x = np.array([a, b], dtype=float)
-    return bool(_screens(x, 0, 1, NODE, DIRECTOR, np.asarray(edge, float), np.asarray(mirror, float), R, H))
+    return bool(_screens(x, 0, 1, walls[0], walls[1], NODE, DIRECTOR, np.asarray(edge, float), np.asarray(mirror, float), R, H))
 
 
 def test_a_pair_across_the_node_is_cut_and_one_beside_it_is_not():
@@ -47,10 +47,26 @@ def test_a_free_edge_screens_up_to_its_rim():
 
 
 def test_on_a_symmetry_plane_the_screen_goes_on_in_the_mirror_image():
-    mirror = [0.0, 1.0, 0.0]  # the node lies on the plane y = 0
-    assert not screens([0.0, -0.03, -0.004], [0.0, -0.03, 0.004])
-    assert screens([0.0, -0.03, -0.004], [0.0, -0.03, 0.004], mirror=mirror)
-    assert not screens([0.012, -0.03, -0.004], [0.012, -0.03, 0.004], mirror=mirror)  # beyond R along the plane
+    mirror = [0.0, 1.0, 0.0]  # the node lies on the plane y = 0, the shell on its side y < 0
+    assert not screens([0.0, 0.03, -0.004], [0.0, 0.03, 0.004])
+    assert screens([0.0, 0.03, -0.004], [0.0, 0.03, 0.004], mirror=mirror)
+    assert not screens([0.012, 0.03, -0.004], [0.012, 0.03, 0.004], mirror=mirror)  # beyond R along the plane
+    # inwards, over the shell's own side of the plane, the node screens its own radius only
+    assert not screens([0.0, -0.03, -0.004], [0.0, -0.03, 0.004], mirror=mirror)
+
+
+def test_wall_particles_beyond_a_symmetry_plane_are_not_screened():
+    """They stand for the mirrored water of a free-slip wall on that plane; screened, they leave a hole in
+    the wall beside the shell, through which elastic-gate lost water."""
+    mirror = [0.0, 1.0, 0.0]
+    across = ([0.0, 0.001, -0.004], [0.0, 0.001, 0.004])
+    assert screens(*across, mirror=mirror)
+    assert not screens(*across, mirror=mirror, walls=(False, True))
+    assert not screens(*across, mirror=mirror, walls=(True, False))
+    inside = ([0.008, 0.001, 0.0005], [0.03, -0.001, 0.004])  # a wall end inside the thickness, beyond the plane
+    assert not screens(*inside, mirror=mirror, walls=(True, False))
+    # a wall particle on the shell's side of the plane is screened like any other
+    assert screens([0.0, -0.001, -0.004], [0.0, -0.001, 0.004], mirror=mirror, walls=(False, True))
 
 
 points = st.lists(st.floats(-0.02, 0.02), min_size=3, max_size=3)
@@ -175,9 +191,11 @@ def test_no_water_crosses_the_plate(two_levels):
 
 
 THRUST_GAP = (
-    "measured -10 % with the screen (-19 % without it, the columns pressing on each other through the "
-    "plate); the one-sided thrust of a single 0.1 m column on the same vertical plate is itself 6 % low "
-    "at H/dx = 20, so the rest is the contact load on a vertical shell, not the screen"
+    "measured -18 % (-19 % without the screen): the columns still press on each other through the strip's "
+    "free-slip side walls, whose particles beside and behind the plate take the pressure of both sides "
+    "and are not screened (they stand for the mirrored water; screened, they let elastic-gate's water out "
+    "through the side walls). When they were screened the load was -10 %, of which the one-sided thrust "
+    "of a single 0.1 m column on the same plate, 6 % low at H/dx = 20, is most"
 )
 
 

@@ -106,10 +106,16 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
     grav = np.zeros(3)
     grav[: len(gravity)] = gravity
     mirror = np.zeros((len(X), 3))
+    centre = X.mean(axis=0)
     for j, support in enumerate(shell.supports):
         if support.kind == "symmetry":
             normal = np.asarray(support.plane.normal, dtype=float)
-            mirror[select_nodes(X, support, f"{key}.supports[{j}]")] = normal / np.linalg.norm(normal)
+            normal /= np.linalg.norm(normal)
+            on_plane = select_nodes(X, support, f"{key}.supports[{j}]")
+            # pointing out of the shell: the side of the plane the shell does not lie on
+            if on_plane.any() and np.dot(X[on_plane].mean(axis=0) - centre, normal) < 0.0:
+                normal = -normal
+            mirror[on_plane] = normal
     return ShellBody(shell.name, model, state, tuple(loads), grav, prescribed, surface=surface, mirror_normal=mirror)
 
 

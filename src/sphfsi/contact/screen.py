@@ -1,26 +1,29 @@
 """Fluid pairs across an intact shell are removed: a shell screens the kernel.
 
 The fluid feels a shell only through pinball contact (:mod:`sphfsi.contact.fluid_shell`); its kernel
-must not reach through it. Without a screen, water on both sides of a plate interacts through the plate,
-and wall particles that a shell covers (a symmetry wall running on beside a gate, behind it or inside its
-thickness) take the fluid's pressure by extrapolation and push on the water where there is no water to
-push: in ``elastic-gate`` that boundary work was 98 % of a 2.7 % gap in the energy budget.
+must not reach through it. Without a screen, water on both sides of a plate interacts through the plate
+(two water levels on a plate press on each other through it), and wall particles behind a shell or
+inside its thickness take the fluid's pressure by extrapolation and push on water they should not
+reach.
 
 A listed pair (i, j) is screened by node k (position x_k, director d_k, half thickness H_k, screen
 radius R_k) when
 
 * the segment x_i -> x_j crosses the node's tangent plane, s_i = (x_i - x_k) . d_k and s_j of opposite
   signs, at a point p = x_i + s_i / (s_i - s_j) (x_j - x_i) within R_k of the node in that plane; or
-* an end lies inside the shell beside the node: |s| < H_k and its distance from the director line within
-  R_k.
+* an end lies inside the shell beside the node: |s| < H_k, its distance from the director line within
+  R_k, and not past a free edge (a floor under a gate's free end stays a floor).
 
 R_k is the node spacing over sqrt 2: the squares of a lattice of spacing Delta centred on its nodes are
 covered by discs of radius Delta / sqrt 2, so no segment slips between the nodes' discs. At a free edge
 the screen ends where the shell does, at its rim: a node on the edge screens nothing farther than H_k
 beyond it along its outward direction e_k (the rim of :mod:`sphfsi.contact.fluid_shell`), so water
 flowing round the edge of a plate (under a gate) keeps its kernel. On a symmetry plane the shell goes
-on as its mirror image: a node there screens out to any distance along the plane's normal m_k (the
-wall particles of a free-slip wall on that plane stand for the mirrored water). Only nodes
+on as its mirror image: a node there screens fluid pairs out to any distance along the plane's normal
+m_k, but not the wall particles beyond the plane. Those stand for the mirrored water of a free-slip
+wall, and a screen over them cuts a hole in the wall beside the shell that the wall's extrapolated
+pressure does not close: in ``elastic-gate`` water left the strip through its side walls at the gate's
+face (167 particles, 2.6 g, in the first 0.06 s; none with those wall particles unscreened). Only nodes
 within the kernel's support plus R + H of x_i can screen a pair of row i, and the test is symmetric in i
 and j, so rows i and j agree. Rows with no node near are not visited by the pair loops' test at all.
 """
@@ -53,9 +56,11 @@ class ShellScreen:
         self.side = np.zeros(0, dtype=np.int8)
         self.inside = np.zeros(0, dtype=np.bool_)
 
-    def update(self, x: np.ndarray, neighbours: np.ndarray, counts: np.ndarray, support_radius: float):
+    def update(self, x: np.ndarray, neighbours: np.ndarray, counts: np.ndarray, support_radius: float,
+               wall: np.ndarray | None = None):
         """(screened (N,) bool, blocked (N, capacity) bool) for the pairs at positions ``x``: row i has
-        a screened pair when ``screened[i]``; then ``blocked[i, s]`` says which."""
+        a screened pair when ``screened[i]``; then ``blocked[i, s]`` says which. ``wall`` (N,) marks the
+        wall particles (none without it)."""
         n = x.shape[0]
         if self.screened.shape != (n,):
             self.screened = np.zeros(n, dtype=np.bool_)
@@ -76,38 +81,52 @@ class ShellScreen:
         if self.side.shape != (n,):
             self.side, self.inside = np.zeros(n, dtype=np.int8), np.zeros(n, dtype=np.bool_)
         mirror = self.contact.mirror_normal
-        _sides(x, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius, self.half_height, self.side,
+        if wall is None:
+            wall = np.zeros(n, dtype=np.bool_)
+        _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius, self.half_height, self.side,
                self.inside)
-        _screen_rows(x, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius,
+        _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius,
                      self.half_height, support_radius * support_radius, self.side, self.inside, self.screened,
                      self.blocked)
         return self.screened, self.blocked
 
 
 @njit(inline="always", cache=True)
-def _within(e0, e1, e2, ek, mk, half_height, r2) -> bool:
+def _within(e0, e1, e2, ek, mk, beyond, r2) -> bool:
     """The in-plane offset e from node k lies on its part of the screen: |e| <= R_k, not counting its part
-    along the node's symmetry-plane normal m_k (the shell's mirror image continues it), and
-    e . e_k <= H_k."""
-    along = e0 * mk[0] + e1 * mk[1] + e2 * mk[2]
+    out along the node's symmetry-plane normal m_k (the shell's mirror image continues it there; inwards
+    the shell itself does), and e . e_k <= ``beyond`` (how far past a free edge the screen reaches)."""
+    along = max(e0 * mk[0] + e1 * mk[1] + e2 * mk[2], 0.0)
     f0, f1, f2 = e0 - along * mk[0], e1 - along * mk[1], e2 - along * mk[2]
-    return f0 * f0 + f1 * f1 + f2 * f2 <= r2 and e0 * ek[0] + e1 * ek[1] + e2 * ek[2] <= half_height
+    return f0 * f0 + f1 * f1 + f2 * f2 <= r2 and e0 * ek[0] + e1 * ek[1] + e2 * ek[2] <= beyond
+
+
+@njit(inline="always", cache=True)
+def _mirror_image(x, end, wall_end, xk, mk) -> bool:
+    """Point ``end`` is a wall particle beyond node k's symmetry plane (m_k points out of the shell)."""
+    if not wall_end:
+        return False
+    return (x[end, 0] - xk[0]) * mk[0] + (x[end, 1] - xk[1]) * mk[1] + (x[end, 2] - xk[2]) * mk[2] > 0.0
 
 
 @njit(inline="always", cache=True)
 def _inside(x, end, s, xk, dk, ek, mk, half_height, r2) -> bool:
-    """Point ``end``, at height ``s`` over node k's plane, lies inside the shell beside the node."""
+    """Point ``end``, at height ``s`` over node k's plane, lies inside the shell beside the node: not past
+    its free edge, where the shell ends (a floor under a gate's free end stays a floor)."""
     if abs(s) >= half_height:
         return False
     e0 = x[end, 0] - xk[0] - s * dk[0]
     e1 = x[end, 1] - xk[1] - s * dk[1]
     e2 = x[end, 2] - xk[2] - s * dk[2]
-    return _within(e0, e1, e2, ek, mk, half_height, r2)
+    return _within(e0, e1, e2, ek, mk, 0.0, r2)
 
 
 @njit(inline="always", cache=True)
-def _screens(x, i, j, xk, dk, ek, mk, radius, half_height) -> bool:
-    """Node k (at ``xk``, director ``dk``) screens the pair (i, j)."""
+def _screens(x, i, j, wall_i, wall_j, xk, dk, ek, mk, radius, half_height) -> bool:
+    """Node k (at ``xk``, director ``dk``) screens the pair (i, j); ``wall_i``, ``wall_j``: the ends are
+    wall particles."""
+    if _mirror_image(x, i, wall_i, xk, mk) or _mirror_image(x, j, wall_j, xk, mk):
+        return False
     si = sj = 0.0
     for c in range(3):
         si += (x[i, c] - xk[c]) * dk[c]
@@ -126,7 +145,7 @@ def _screens(x, i, j, xk, dk, ek, mk, radius, half_height) -> bool:
 
 
 @njit(parallel=True, cache=True)
-def _sides(x, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height, side, inside):
+def _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height, side, inside):
     """``side`` (N,): the sign of (x_i - x_k) . d_k at the nearest node k (0 with no node near);
     ``inside`` (N,): the particle lies inside the shell beside some node."""
     for i in prange(x.shape[0]):
@@ -143,12 +162,14 @@ def _sides(x, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_hei
             if r2 < nearest:
                 nearest = r2
                 side[i] = 1 if s >= 0.0 else -1
+            if _mirror_image(x, i, wall[i], x_nodes[k], mirror[k]):
+                continue
             if _inside(x, i, s, x_nodes[k], d_nodes[k], edge_out[k], mirror[k], half_height[k], radius[k] ** 2):
                 inside[i] = True
 
 
 @njit(parallel=True, cache=True)
-def _screen_rows(x, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height,
+def _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height,
                  support2, side, inside, screened, blocked):
     """Both ends of a screened pair lie within reach of a node, so both have a side; a pair on one side
     (the same sign at each end's nearest node) crosses no part of the shell shorter than the kernel's
@@ -167,8 +188,8 @@ def _screen_rows(x, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out
                 if r2 < support2:
                     for e in range(first[i], first[i + 1]):
                         k = nodes[e]
-                        if _screens(x, i, j, x_nodes[k], d_nodes[k], edge_out[k], mirror[k], radius[k],
-                                    half_height[k]):
+                        if _screens(x, i, j, wall[i], wall[j], x_nodes[k], d_nodes[k], edge_out[k], mirror[k],
+                                    radius[k], half_height[k]):
                             hit = True
                             break
             blocked[i, s] = hit

@@ -108,6 +108,8 @@ class Workspace:
     fluid_mask: np.ndarray
     moving_walls: bool
     neighbours: NeighbourList | None = None
+    screened: np.ndarray | None = None  # (N,) and (N, capacity): the pairs the shells screen, this step
+    blocked: np.ndarray | None = None
     power_walls: float = 0.0
     timings: dict = field(default_factory=dict)
 
@@ -160,9 +162,10 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
         ws.capacity = ws.neighbours.capacity
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
     if screen is not None:
-        screened, blocked = screen.update(ps.x, nb, counts, params.support_radius)
+        screened, blocked = screen.update(ps.x, nb, counts, params.support_radius, ~ws.fluid_mask)
     else:
         screened, blocked = unscreened(ps.n)
+    ws.screened, ws.blocked = screened, blocked
     if params.shepard_every and clock.step > 0 and clock.step % params.shepard_every == 0:
         shepard_average(ps.rho, ps.x, ps.m, ps.rho, ps.kind, nb, counts, params.h, ws.scratch, screened, blocked)
         ps.rho[:] = ws.scratch
@@ -188,7 +191,7 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
     if ws.moving_walls:
         wall_particle_forces(
             ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ws.v_mirror, ws.v_ghost, nb, counts, params.h,
-            params.alpha, params.beta, params.viscosity, ws.wall_force,
+            params.alpha, params.beta, params.viscosity, ws.wall_force, screened, blocked,
         )
         ws.power_walls = -_wall_power(ws.wall_force, ps.v, ps.kind)
     return dt

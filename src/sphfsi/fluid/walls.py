@@ -132,11 +132,12 @@ def extrapolate_wall_state(
 
 @njit(parallel=True, cache=True)
 def wall_particle_forces(
-    x, v, rho, p, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, force,
+    x, v, rho, p, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, force, screened, blocked,
 ):
     """Force (N) that the fluid exerts on each wall particle: the reaction of the pair terms of the
     momentum equation (pressure, artificial and laminar viscosity), so that summed over a wall it is
-    exactly minus the wall's pull on the fluid."""
+    exactly minus the wall's pull on the fluid. The pairs a shell screens (``screened``, ``blocked``, as
+    for the momentum equation) are left out here as there."""
     n, dim = x.shape
     sigma = normalisation(dim, h)
     for w in prange(n):
@@ -145,9 +146,10 @@ def wall_particle_forces(
         if kind[w] != WALL:
             continue
         pw_term = p[w] / (rho[w] * rho[w])
+        screened_row = screened[w]
         for s in range(counts[w]):
             f = neighbours[w, s]
-            if kind[f] != FLUID:
+            if kind[f] != FLUID or (screened_row and blocked[w, s]):
                 continue
             r2 = 0.0
             vdotx = 0.0
