@@ -49,9 +49,10 @@ LIFT_FOLLOWS_OPENING = (
     "the tip's rise z goes as the square of its opening x (z / x^2 = 8.0 1/m here, 8.4 and 8.1 in the two "
     "models, 7.9 in the experiment), so the opening's peak 2.3 % below the lower model (0.0384 m against "
     "0.0393 m) is a rise 9.7 % below it (0.0118 m against 0.0130 m): measured 7.9 % of the measured peak "
-    "beyond the further model at 0.12 s. The opening lacks load: the thrust of a water column on a "
-    "vertical shell is 6 % low (tests/contact/test_screen.py), the kernel truncation at the shell of "
-    "method.md 7.9"
+    "beyond the further model at 0.12 s. The opening lacks load: the side-wall particles behind the gate, "
+    "not screened, push back on the water (screened where their mirror image would be, the peaks rose to "
+    "x 0.0403 m and z 0.0131 m, but water left through the side walls), and the thrust of a water column "
+    "on a vertical shell is 6 % low (tests/contact/test_screen.py), the kernel truncation of method.md 7.9"
 )
 Z = pytest.param("z", marks=pytest.mark.xfail(strict=True, reason=LIFT_FOLLOWS_OPENING))
 
@@ -120,3 +121,23 @@ ENERGY_GAP = (
 def test_energy_budget(opened):
     summary, _, _ = opened
     assert summary["energy"]["max_relative_error"] < 0.02
+
+
+COARSE = [  # dx = 3.75 mm, the strip still 3 dx wide, to the peak
+    "time.end=0.16", "discretisation.dx=0.00375", "fluid.blocks.0.max=[0.1, 0.01125, 0.14]",
+    "walls.0.max=[0.6, 0.01125, 0.2]", "walls.1.max=[0.1125, 0.01125, 0.2]", "shells.0.geometry.ly=0.01125",
+    "shells.0.supports.2.plane.point=[0, 0.01125, 0]", "probes.0.point=[0.1025, 0.005625, 0]",
+    "container.min=[-0.005, -0.005, -0.005]", "container.max=[0.605, 0.016, 1.0]",
+]
+
+
+def test_the_peak_converges_with_resolution(opened, tmp_path):
+    """At dx = 3.75 mm the peaks differ from those at the default 2.5 mm by at most 3 % (x) and 5 % (z)
+    (measured: 0.0390 m and 0.0122 m against 0.0384 m and 0.0118 m, +1.6 % and +3.3 %), and no water
+    is lost there either."""
+    _, history, _ = opened
+    summary = run_case(load_case("elastic-gate", COARSE), tmp_path / "coarse", quiet=True)
+    coarse = read_history(tmp_path / "coarse" / "history.csv")
+    assert summary["leakage"]["leaked_mass"] == 0.0
+    assert float(coarse["tip_x"].max()) == pytest.approx(float(history["tip_x"].max()), rel=0.03)
+    assert float(coarse["tip_z"].max()) == pytest.approx(float(history["tip_z"].max()), rel=0.05)
