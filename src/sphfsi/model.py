@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .contact.completion import ShellCompletion
 from .contact.fluid_shell import FluidShellContact
 from .contact.fluid_wall import FluidWallContact
 from .contact.rigid_contact import RigidContact
@@ -134,6 +135,12 @@ def build_model(case) -> Model:
     rigids = _rigid_bodies(case)
     if particles is not None and rigids:
         particles = outside_rigid_bodies(particles, rigids, 0.5 * dx)
+    completion = None
+    if particles is not None and shells and np.any(particles.kind == FLUID) and fluid.shell_completion:
+        completion = ShellCompletion(shells, dx, h)
+        ghosts = completion.particles(fluid.density, fluid.sound_speed, body=len(bodies))
+        particles = ParticleSet.concatenate([particles, ghosts])
+        completion.attach(particles)
     fluid_body = FluidBody(FluidState(particles), params) if particles is not None else None
     contact = []
     shape_functions = [(spec.h_over_spacing * body.surface.spacing, spec.mls_order)
@@ -141,6 +148,9 @@ def build_model(case) -> Model:
     if fluid_body is not None and shells and np.any(particles.kind == FLUID):
         contact.append(FluidShellContact(fluid_body, shells, sphere_radius=0.5 * dx))
         fluid_body.screen = ShellScreen(contact[-1], fluid_body.params.support_radius)
+        if completion is not None:
+            fluid_body.completion = completion
+            fluid_body.screen.complete(completion)
     if rigids:
         has_fluid = fluid_body is not None and bool(np.any(particles.kind == FLUID))
         contact.append(RigidContact(rigids, shells, shape_functions, fluid_body if has_fluid else None, 0.5 * dx))

@@ -1,7 +1,9 @@
 """SPH particle sets as structure-of-arrays.
 
 One :class:`ParticleSet` holds every kernel-interacting particle of a run: fluid particles and the fixed
-wall particles that hold them (generalised wall boundary of Adami, Hu & Adams 2012). All arrays are
+wall particles that hold them (generalised wall boundary of Adami, Hu & Adams 2012), and the ghost
+particles that complete the kernel at shells (:mod:`sphfsi.contact.completion`), which the fluid's sums
+treat as wall particles. All arrays are
 indexed by the particle's *current* position in memory; ``ids`` carries the global id, which survives the
 periodic reordering by cell. Shapes: ``N`` particles, ``d`` the spatial dimension (1, 2 or 3).
 
@@ -15,7 +17,7 @@ field              shape       meaning (SI units)
 ``m``              (N,)        mass, kg
 ``rho0``           (N,)        reference density of the equation of state, kg/m^3
 ``c0``             (N,)        sound speed of the equation of state, m/s
-``kind``           (N,) int8   ``FLUID`` or ``WALL``
+``kind``           (N,) int8   ``FLUID``, ``WALL`` or ``GHOST`` (a shell's kernel completion)
 ``body``           (N,) int32  index of the body (fluid block or wall) the particle was built from
 ``no_slip``        (N,) int8   wall particles: 1 for a no-slip wall, 0 for free slip
 ``wall_velocity``  (N, d)      wall particles: prescribed velocity, m/s
@@ -32,6 +34,7 @@ import numpy as np
 
 FLUID = 0
 WALL = 1
+GHOST = 2  # kernel completion of a shell (sphfsi.contact.completion): a wall particle that moves with it
 
 
 @dataclass

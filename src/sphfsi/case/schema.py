@@ -143,7 +143,10 @@ class Fluid(Section):
     coefficients alpha and beta, laminar kinematic ``viscosity`` (m^2/s, 0 = none; water 1e-6 m^2/s),
     the delta-SPH coefficient ``density_diffusion`` (0 = off), optional cavitation cut-off pressure_min
     (Pa), Shepard filter interval in steps; ``wall_contact`` the hard stop of
-    :mod:`sphfsi.contact.fluid_wall` behind the wall particles (for violent impacts at coarse resolution).
+    :mod:`sphfsi.contact.fluid_wall` behind the wall particles (for violent impacts at coarse resolution);
+    ``shell_completion`` the ghost layers of :mod:`sphfsi.contact.completion` that complete the fluid's
+    kernel at shells (off by default: where a shell meets a free-slip wall standing for a symmetry plane,
+    the wall's particles still pass part of the load to the wall; see that module).
     """
 
     density: PositiveDensity = 1000.0
@@ -156,6 +159,7 @@ class Fluid(Section):
     pressure_min: Pressure | None = None
     shepard_every: NonNegativeInt = 0
     wall_contact: StrictBool = False
+    shell_completion: StrictBool = False
     blocks: tuple[FluidBlock, ...] = ()
 
 

@@ -34,7 +34,8 @@ The contact work, booked as the budget's ``contact`` term (J, energy taken out; 
 ``-sum m (v^{n+1/2} - v*) . (v^{n-1/2} + v^{n+1/2}) / 2`` over the fluid particles and nodes it moved:
 the impulse times the velocity at t^n, as for a force; the sum of the per-pair losses (1/2) mu w*^2
 would overstate it. The force on each shell (sum of its nodes' impulses over dt^n, N) and the impulse
-given to it since the start (N s; its slope is the mean force) go to history.csv.
+given to it since the start (N s; its slope is the mean force) go to history.csv; where the shells carry
+ghost layers (:mod:`sphfsi.contact.completion`), the force includes the fluid's pressure on them.
 """
 
 from __future__ import annotations
@@ -259,6 +260,8 @@ class FluidShellContact:
         for k, shell in enumerate(self.shells):
             shell.state.v[:] = v_nodes[self.offsets[k]:self.offsets[k + 1]]
         self.force = self._shell_forces(nodes[indptr[b]], normal, impulse, dt_kick)
+        # the fluid's pressure on the shells' ghost layers (sphfsi.contact.completion), at t^n as the kick
+        self.force += np.array([s.coupled_force.sum(axis=0) for s in self.shells])
         self.impulse_total += self.force * dt_kick
         self.impulse_keys, self.impulses = row_keys, impulse
         sort = np.argsort(self.impulse_keys, kind="stable")

@@ -41,7 +41,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..particles import WALL
+from ..particles import GHOST, WALL
 from ..rigid.mesh_shape import mesh_signed_distance
 from ..rigid.shapes import MESH, signed_distance
 from .pgs import impulse_work, projected_gauss_seidel_rigid, tightest_first, warm_start
@@ -231,6 +231,7 @@ class RigidContact:
             reach = rigid.bounding_radius + self.sphere_radius + self.margin
             offset = ps.x - rigid.x
             near |= np.einsum("ij,ij->i", offset, offset) <= reach * reach
+        near &= ps.kind != GHOST  # a shell's kernel completion is no solid: the body meets the shell itself
         return np.flatnonzero(near)
 
     def _rows(self, x_points, v_points, radius, dt):

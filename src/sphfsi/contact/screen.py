@@ -55,6 +55,17 @@ class ShellScreen:
         self.blocked = np.zeros((0, 0), dtype=np.bool_)
         self.side = np.zeros(0, dtype=np.int8)
         self.inside = np.zeros(0, dtype=np.bool_)
+        self.node_shell = np.concatenate([np.full(s.n_nodes, k, dtype=np.int64) for k, s in enumerate(self.shells)]) \
+            if self.shells else np.zeros(0, np.int64)
+        self.completion = None
+        self._no_ghosts = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)))
+
+    def complete(self, completion) -> None:
+        """Screens the shells' ghost layers too (:mod:`sphfsi.contact.completion`): a ghost's own shell
+        does not screen it, and it meets only the fluid on its side of its column's tangent plane."""
+        self.completion = completion
+        depth = max(float(np.max(np.abs(completion.height))), 0.0) if completion.n_ghosts else 0.0
+        self.reach += depth
 
     def update(self, x: np.ndarray, neighbours: np.ndarray, counts: np.ndarray, support_radius: float,
                wall: np.ndarray | None = None):
@@ -83,11 +94,18 @@ class ShellScreen:
         mirror = self.contact.mirror_normal
         if wall is None:
             wall = np.zeros(n, dtype=np.bool_)
+        if self.completion is not None:
+            ghosts = self.completion.row_shell, self.completion.row_point, self.completion.row_normal
+        else:
+            ghosts = (np.full(n, -1, dtype=np.int64), np.zeros((n, 3)), np.zeros((n, 3)))
+        # where the ghosts have mirror images, those stand beyond the plane for the shell's mirror image,
+        # and the wall particles there are screened like any other
+        exempt = not (self.completion is not None and self.completion.has_images)
         _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius, self.half_height, self.side,
-               self.inside)
+               self.inside, ghosts[0], self.node_shell, exempt)
         _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, self.radius,
                      self.half_height, support_radius * support_radius, self.side, self.inside, self.screened,
-                     self.blocked)
+                     self.blocked, *ghosts, self.node_shell, exempt)
         return self.screened, self.blocked
 
 
@@ -145,15 +163,19 @@ def _screens(x, i, j, wall_i, wall_j, xk, dk, ek, mk, radius, half_height) -> bo
 
 
 @njit(parallel=True, cache=True)
-def _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height, side, inside):
+def _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height, side, inside, ghost_shell,
+           node_shell, exempt):
     """``side`` (N,): the sign of (x_i - x_k) . d_k at the nearest node k (0 with no node near);
-    ``inside`` (N,): the particle lies inside the shell beside some node."""
+    ``inside`` (N,): the particle lies inside the shell beside some node. A ghost has neither with
+    respect to its own shell."""
     for i in prange(x.shape[0]):
         side[i] = 0
         inside[i] = False
         nearest = np.inf
         for e in range(first[i], first[i + 1]):
             k = nodes[e]
+            if node_shell[k] == ghost_shell[i]:
+                continue
             s = 0.0
             r2 = 0.0
             for c in range(3):
@@ -162,18 +184,29 @@ def _sides(x, wall, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, ha
             if r2 < nearest:
                 nearest = r2
                 side[i] = 1 if s >= 0.0 else -1
-            if _mirror_image(x, i, wall[i], x_nodes[k], mirror[k]):
+            if _mirror_image(x, i, wall[i] and exempt, x_nodes[k], mirror[k]):
                 continue
             if _inside(x, i, s, x_nodes[k], d_nodes[k], edge_out[k], mirror[k], half_height[k], radius[k] ** 2):
                 inside[i] = True
 
 
+@njit(inline="always", cache=True)
+def _wrong_side(x, particle, ghost, row_point, row_normal) -> bool:
+    """``particle`` is not on ``ghost``'s side of its column's tangent plane."""
+    s = 0.0
+    for c in range(3):
+        s += (x[particle, c] - row_point[ghost, c]) * row_normal[ghost, c]
+    return s <= 0.0
+
+
 @njit(parallel=True, cache=True)
 def _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, edge_out, mirror, radius, half_height,
-                 support2, side, inside, screened, blocked):
+                 support2, side, inside, screened, blocked, ghost_shell, row_point, row_normal, node_shell, exempt):
     """Both ends of a screened pair lie within reach of a node, so both have a side; a pair on one side
     (the same sign at each end's nearest node) crosses no part of the shell shorter than the kernel's
-    support, and only pairs whose sides differ are tested node by node."""
+    support, and only pairs whose sides differ are tested node by node. A pair of a fluid particle and a
+    ghost is blocked when the particle is on the other side of the ghost's column, and the ghost's own
+    shell does not screen it."""
     for i in prange(x.shape[0]):
         if first[i + 1] == first[i]:
             continue
@@ -181,6 +214,10 @@ def _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, ed
         for s in range(counts[i]):
             j = neighbours[i, s]
             hit = inside[i] or inside[j]
+            if not hit and ghost_shell[j] >= 0 and not wall[i]:
+                hit = _wrong_side(x, i, j, row_point, row_normal)
+            if not hit and ghost_shell[i] >= 0 and not wall[j]:
+                hit = _wrong_side(x, j, i, row_point, row_normal)
             if not hit and side[i] * side[j] < 0:
                 r2 = 0.0
                 for c in range(3):
@@ -188,7 +225,9 @@ def _screen_rows(x, wall, neighbours, counts, first, nodes, x_nodes, d_nodes, ed
                 if r2 < support2:
                     for e in range(first[i], first[i + 1]):
                         k = nodes[e]
-                        if _screens(x, i, j, wall[i], wall[j], x_nodes[k], d_nodes[k], edge_out[k], mirror[k],
+                        if node_shell[k] == ghost_shell[i] or node_shell[k] == ghost_shell[j]:
+                            continue
+                        if _screens(x, i, j, wall[i] and exempt, wall[j] and exempt, x_nodes[k], d_nodes[k], edge_out[k], mirror[k],
                                     radius[k], half_height[k]):
                             hit = True
                             break

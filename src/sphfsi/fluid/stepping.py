@@ -142,16 +142,22 @@ def make_workspace(state: FluidState, params: FluidParameters) -> Workspace:
     )
 
 
-def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, clock, screen=None) -> float:
+def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, clock, screen=None,
+                   completion=None) -> float:
     """Phases 1-4 at t^n = ``clock.time``: neighbours, pressures, accelerations a^n; returns the fluid's
     stable step (s), at most 10 % above the last one. ``screen`` (:class:`sphfsi.contact.screen.ShellScreen`)
-    removes the pairs across shells from every pair sum."""
+    removes the pairs across shells from every pair sum; ``completion``
+    (:class:`sphfsi.contact.completion.ShellCompletion`) moves the shells' ghost particles to the shells
+    first and afterwards hands the fluid's forces on them to the shells as their coupled loads (so the
+    fluid must compute its forces before the shells do theirs)."""
     if params.reorder_every and clock.step % params.reorder_every == 0:
         state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
         ws.fluid_mask = state.particles.kind == FLUID
         if ws.neighbours is not None:
             ws.neighbours.reference = None  # the permutation invalidates the list, not its buffers
     ps = state.particles
+    if completion is not None:
+        completion.place(ps)
     if needs_rebuild(ws.neighbours, ps.x):
         skin = SKIN_IN_H * params.h
         ws.neighbours = build_neighbour_list(
@@ -188,12 +194,14 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
     if clock.dt_previous > 0.0:
         dt = min(dt, GROWTH_LIMIT * clock.dt_previous)
     ws.power_walls = 0.0
-    if ws.moving_walls:
+    if ws.moving_walls or completion is not None:
         wall_particle_forces(
             ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ws.v_mirror, ws.v_ghost, nb, counts, params.h,
             params.alpha, params.beta, params.viscosity, ws.wall_force, screened, blocked,
         )
         ws.power_walls = -_wall_power(ws.wall_force, ps.v, ps.kind)
+        if completion is not None:
+            completion.transfer(ws.wall_force)
     return dt
 
 
@@ -215,10 +223,13 @@ def kick(state: FluidState, ws: Workspace, clock, dt: float) -> None:
     state.wall_work += ws.power_walls * dt_kick
 
 
-def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float) -> None:
+def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float, completion=None) -> None:
     """Phases 6-7 with the (constrained) velocities v^{n+1/2}: density by continuity and delta-SPH at the
-    pairs of x^n, then positions, over ``dt`` = dt^{n+1/2}."""
+    pairs of x^n, then positions, over ``dt`` = dt^{n+1/2}. The shells' ghosts (``completion``) first
+    take the shells' constrained velocities."""
     ps = state.particles
+    if completion is not None:
+        completion.move_with(ps)
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
     continuity_rate(
         ps.x, ps.v, ps.rho, ws.volume, ps.kind, ps.c0, ws.grad_rho, nb, counts, ws.factors, params.h, params.delta,
@@ -267,19 +278,20 @@ class FluidBody:
         self.params = params
         self.ws = make_workspace(state, params)
         self.screen = None  # the shells' screen (sphfsi.contact.screen), set where shells share the fluid
+        self.completion = None  # the shells' ghost layers (sphfsi.contact.completion), likewise
 
     @property
     def particles(self) -> ParticleSet:
         return self.state.particles
 
     def forces(self, clock) -> float:
-        return compute_forces(self.state, self.params, self.ws, clock, self.screen)
+        return compute_forces(self.state, self.params, self.ws, clock, self.screen, self.completion)
 
     def kick(self, clock, dt: float) -> None:
         kick(self.state, self.ws, clock, dt)
 
     def drift(self, clock, dt: float) -> None:
-        drift(self.state, self.params, self.ws, dt)
+        drift(self.state, self.params, self.ws, dt, self.completion)
 
     def energy(self, clock) -> dict[str, float]:
         return energy_now(self.state, self.params, self.ws, clock)
@@ -311,7 +323,7 @@ class FluidBody:
 def _wall_power(force, v, kind):
     total = 0.0
     for i in range(v.shape[0]):
-        if kind[i] != WALL:
+        if kind[i] == FLUID:
             continue
         for k in range(v.shape[1]):
             total += force[i, k] * v[i, k]

@@ -49,7 +49,7 @@ import math
 from numba import njit, prange
 
 from ..kernels import b3_shape, gradient_factor, normalisation
-from ..particles import FLUID, WALL
+from ..particles import FLUID
 from .eos import density
 from ..vectors import component
 from .viscosity import monaghan_mu, monaghan_pi, morris_coefficient
@@ -61,12 +61,12 @@ def extrapolate_wall_state(
     pressure_min, v_mirror, v_ghost, screened, blocked,
 ):
     """Writes ``p``, ``rho``, ``v_mirror`` (artificial viscosity) and ``v_ghost`` (laminar viscosity) of
-    every wall particle, from the fluid it sees: pairs a shell screens (:mod:`sphfsi.contact.screen`)
+    every wall (and ghost) particle, from the fluid it sees: pairs a shell screens (:mod:`sphfsi.contact.screen`)
     are left out, so a wall particle covered by a shell takes no pressure from the water beyond it."""
     n, dim = x.shape
     sigma = normalisation(dim, h)
     for w in prange(n):
-        if kind[w] != WALL:
+        if kind[w] == FLUID:
             continue
         sum_w = 0.0
         sum_p = 0.0
@@ -143,7 +143,7 @@ def wall_particle_forces(
     for w in prange(n):
         for k in range(dim):
             force[w, k] = 0.0
-        if kind[w] != WALL:
+        if kind[w] == FLUID:
             continue
         pw_term = p[w] / (rho[w] * rho[w])
         screened_row = screened[w]

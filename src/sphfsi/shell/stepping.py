@@ -73,6 +73,10 @@ class ShellBody:
     forces_now: ShellForces | None = None  # at t^n, from :meth:`forces`
     external_force: np.ndarray | None = None
     external_moment: np.ndarray | None = None
+    # (Nn, 3): loads that another body hands the shell before its forces at t^n (N, N m): the fluid's
+    # pressure on its ghost layers (sphfsi.contact.completion); they join the external loads
+    coupled_force: np.ndarray | None = None
+    coupled_moment: np.ndarray | None = None
 
     def __post_init__(self):
         n = self.model.n_nodes
@@ -80,6 +84,8 @@ class ShellBody:
             self.prescribed_velocity = np.zeros((n, 3))
         self.external_force = np.zeros((n, 3))
         self.external_moment = np.zeros((n, 3))
+        self.coupled_force = np.zeros((n, 3))
+        self.coupled_moment = np.zeros((n, 3))
         self._damping_loss = np.zeros(n)
         self._moves_supports = bool(np.any(self.prescribed_velocity[self.model.fixed[:, :3]] != 0.0))
         self._held_everywhere = bool(np.all(self.model.fixed))
@@ -107,6 +113,8 @@ class ShellBody:
         external_loads(
             self.loads, state.d, model.mass, self.gravity, clock.time, self.external_force, self.external_moment
         )
+        self.external_force += self.coupled_force
+        self.external_moment += self.coupled_moment
         # The trapezoid of [t^{n-1}, t^n] closes with the forces at t^n and v^{n-1/2}.
         state.external_work += 0.5 * clock.dt_previous * _power(self, state.v, state.omega)
         if self._held_everywhere:
