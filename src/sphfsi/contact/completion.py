@@ -12,8 +12,9 @@ pressure extrapolated from the fluid next to them (Adami et al. 2012), move with
 continuity equation and damp the approach through the artificial viscosity. Impenetrability stays with
 the pinballs; the ghosts only complete the kernel.
 
-Where they sit. A column of ghosts stands at each stress point c of a shell that carries area (the
-in-plane Gauss points of a structured cell, the centre of a triangle), at the surface point
+Where they sit. A column of ghosts stands at the centre stress point of each cell of a shell, with the
+cell's area, or, in cells more than 1.5 dx across, at each of its stress points that carry area (the
+in-plane Gauss points of a structured cell), at the surface point
 x_c = X_c + sum_J phi_J(X_c) (x_J - X_J) of the stress point's MLS shape functions, with the
 interpolated director d_c = sum_J phi_J d_J. On side sigma = +-1 (along sigma d_c) the fluid's first
 layer rests on the shell's face at about t/2 + dx/2 from the mid-surface, so the ghosts continue its
@@ -46,6 +47,15 @@ the ghosts is then exactly the power the shell gives them, so the fluid's ``wall
 ``external_work`` cancel in the coupled budget and momentum passes across whole. The ghosts' Adami
 extrapolation takes the shell as unaccelerated (a_w = 0, as for moving walls).
 
+In the continuity equation a ghost moves with the mirror velocity of the fluid it sees about the
+shell's velocity there (its normal motion relative to the shell reflected, its motion along the shell
+continued), not with the shell as a wall particle does with its wall: the fluid within 2h of the shell
+then sees the divergence of a flow along the shell in whole. With the ghosts moving with the shell, a
+pressure step along a rigid water-filled tube 20 spacings across ran 4.3 % slow and lost 73 % of its
+energy in 0.3 ms; with the mirror velocity it runs 1.3 % slow, and along an elastic steel tube 2.1 %
+below the Korteweg speed (tests/contact/test_water_hammer.py). The budget still does not close: the
+ghosts' pressure is extrapolated, not carried, and the step gains 10-18 % of its energy over 0.3 ms.
+
 Status (why ``[fluid] shell_completion`` is off by default). A particle resting on a plate sees a
 whole kernel with the ghosts (sum V W = 1 within 2 %, 0.77 without; tests/contact/test_completion.py)
 and ``water-on-plate`` deflects 0.4 % short of the static solution over 30-50 ms (0.7 % over without).
@@ -65,7 +75,11 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..fluid.walls import mirror_velocities
 from ..particles import GHOST, ParticleSet, make_particles
+from ..shell.surface import CENTRE
+
+COARSE_CELL = 1.5  # cells up to this many fluid spacings across carry one ghost column, at their centre
 
 
 class ShellCompletion:
@@ -85,14 +99,14 @@ class ShellCompletion:
         indptr, nodes, phi, X_col, area, column_shell, thickness = [0], [], [], [], [], [], []
         for k, shell in enumerate(self.shells):
             model = shell.model
-            carrying = np.flatnonzero((model.weight > 0.0) & (np.asarray(model.active) != 0))
+            carrying, carried = column_points(shell, self.dx)
             for c in carrying:
                 lo, hi = model.indptr[c], model.indptr[c + 1]
                 nodes.append(model.nodes[lo:hi] + self.offsets[k])
                 phi.append(model.phi[lo:hi])
                 indptr.append(indptr[-1] + hi - lo)
             X_col.append(shell.surface.Xs[carrying])
-            area.append(model.weight[carrying])
+            area.append(carried)
             column_shell.append(np.full(carrying.size, k, dtype=np.int64))
             thickness.append(np.full(carrying.size, model.thickness))
         self.indptr = np.array(indptr, dtype=np.int64)
@@ -165,12 +179,17 @@ class ShellCompletion:
         _place(self.rows, self.ghost_column, self.height, self.sigma, x_c, d_c, v_c, dd_c, particles.x, particles.v,
                particles.wall_normal, self.row_point, self.row_normal)
 
-    def move_with(self, particles: ParticleSet) -> None:
-        """Ghost velocities from the shells' constrained velocities v^{n+1/2} (before continuity)."""
+    def move_with(self, particles: ParticleSet, neighbours, counts, h: float, screened, blocked) -> None:
+        """The ghosts' velocities in the continuity equation (before it, with the constrained v^{n+1/2}):
+        the mirror velocity of the fluid they see about the shell's velocity at the ghost, which
+        continues the flow along the shell and reflects its motion across it."""
         self._locate(particles)
         x_nodes, d_nodes, v_nodes, w_nodes = self._node_state()
         _, _, v_c, dd_c = self._columns(x_nodes, d_nodes, v_nodes, w_nodes)
         _velocities(self.rows, self.ghost_column, self.height, v_c, dd_c, particles.v)
+        v_shell = np.ascontiguousarray(particles.v[self.rows])
+        mirror_velocities(self.rows, particles.x, particles.v, particles.kind, particles.wall_normal, neighbours,
+                          counts, h, screened, blocked, v_shell, particles.v)
 
     def transfer(self, wall_force: np.ndarray) -> None:
         """The fluid's forces on the ghosts (rows of ``wall_force``, N) as the coupled loads of every
@@ -208,6 +227,33 @@ class ShellCompletion:
         real = _interpolate_columns(self.indptr, self.nodes, self.phi, self.X_col, self.X_nodes, x_nodes, d_nodes,
                                     v_nodes, w_nodes)
         return _reflect(self.image_source, self.image_normal, self.image_offset, *real)
+
+
+def column_points(shell, dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """(stress points, areas m^2) where the ghost columns of ``shell`` stand: one per cell at its centre
+    point, carrying the cell's area, where cells are at most COARSE_CELL fluid spacings across (finer
+    columns would only multiply the ghosts: at a node spacing of dx, four Gauss points a cell made six
+    ghosts per fluid particle in a water-filled tube); at each in-plane point carrying area in coarser
+    cells, so that the columns stay about as close as the fluid's particles."""
+    model, surface = shell.model, shell.surface
+    carries = (model.weight > 0.0) & (np.asarray(model.active) != 0)
+    cell = surface.cell
+    cell_area = np.bincount(cell, weights=np.where(carries, model.weight, 0.0))
+    fine = np.sqrt(cell_area) <= COARSE_CELL * dx
+    points, areas = [], []
+    for c in np.flatnonzero(cell_area > 0.0):
+        members = np.flatnonzero(cell == c)
+        if fine[c]:
+            centre = members[surface.kind[members] == CENTRE]
+            points.append(centre[:1] if centre.size else members[np.argmax(model.weight[members])][None])
+            areas.append([cell_area[c]])
+        else:
+            chosen = members[carries[members]]
+            points.append(chosen)
+            areas.append(model.weight[chosen])
+    if not points:
+        return np.zeros(0, dtype=np.int64), np.zeros(0)
+    return np.concatenate(points).astype(np.int64), np.concatenate(areas).astype(float)
 
 
 def symmetry_planes(shell) -> list[tuple[np.ndarray, float]]:

@@ -229,7 +229,7 @@ def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float, 
     take the shells' constrained velocities."""
     ps = state.particles
     if completion is not None:
-        completion.move_with(ps)
+        completion.move_with(ps, ws.neighbours.neighbours, ws.neighbours.counts, params.h, ws.screened, ws.blocked)
     nb, counts = ws.neighbours.neighbours, ws.neighbours.counts
     continuity_rate(
         ps.x, ps.v, ps.rho, ws.volume, ps.kind, ps.c0, ws.grad_rho, nb, counts, ws.factors, params.h, params.delta,

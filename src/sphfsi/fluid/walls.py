@@ -170,3 +170,42 @@ def wall_particle_forces(
             for k in range(dim):
                 force[w, k] -= m[w] * m[f] * coeff * factor * (x[w, k] - x[f, k])
                 force[w, k] -= m[f] * along_v * (v[f, k] - v_ghost[w, k])
+
+
+@njit(parallel=True, cache=True)
+def mirror_velocities(rows, x, v, kind, wall_normal, neighbours, counts, h, screened, blocked, v_wall, out):
+    """``out[rows]``: the mirror velocity v~ - 2 ((v~ - v_wall) . n) n of the wall particles ``rows``, with
+    v~ the Shepard average of the fluid velocities ``v`` they see (screened pairs left out), ``v_wall``
+    (len(rows), d) their wall's velocity and n their ``wall_normal``; ``v_wall`` where no fluid is near.
+    It continues the fluid's flow along the wall and reflects its motion across it."""
+    dim = x.shape[1]
+    sigma = normalisation(dim, h)
+    for a in prange(rows.shape[0]):
+        w = rows[a]
+        sum_w = 0.0
+        s0 = s1 = s2 = 0.0
+        for s in range(counts[w]):
+            f = neighbours[w, s]
+            if kind[f] != FLUID or (screened[w] and blocked[w, s]):
+                continue
+            r2 = 0.0
+            for k in range(dim):
+                r2 += (x[w, k] - x[f, k]) ** 2
+            q = math.sqrt(r2) / h
+            if q >= 2.0:
+                continue
+            wwf = sigma * b3_shape(q)
+            sum_w += wwf
+            s0 += component(v, f, 0) * wwf
+            s1 += component(v, f, 1) * wwf
+            s2 += component(v, f, 2) * wwf
+        if sum_w == 0.0:
+            for k in range(dim):
+                out[w, k] = v_wall[a, k]
+            continue
+        mean = (s0 / sum_w, s1 / sum_w, s2 / sum_w)
+        normal_slip = 0.0
+        for k in range(dim):
+            normal_slip += (mean[k] - v_wall[a, k]) * wall_normal[w, k]
+        for k in range(dim):
+            out[w, k] = mean[k] - 2.0 * normal_slip * wall_normal[w, k]
