@@ -5,12 +5,12 @@ A fluid particle next to a shell sees no neighbour across it. Its pressure sum
 -p_i / rho_i^2 sum_j m_j grad_i W_ij then does not vanish and pushes it onto the shell, the pinball
 contact holds it there, and the wall pressure has a boundary layer of about 2h: the first fluid layer is
 over-compressed, the nodal loads scatter, and the divergence of a flow along the shell is seen only in
-part (a pressure wave along a tube held by pinballs alone runs about 10 % slow). Here each shell carries,
-on each side, K = ceil(2h / dx) layers of ghost particles that enter the fluid's kernel sums as boundary
-particles (kind ``GHOST``), exactly as the wall particles of :mod:`sphfsi.fluid.walls` do: they take the
-pressure extrapolated from the fluid next to them (Adami et al. 2012), move with the shell in the
-continuity equation and damp the approach through the artificial viscosity. Impenetrability stays with
-the pinballs; the ghosts only complete the kernel.
+part (in a water-filled tube held by pinballs alone no coherent pressure front forms). Here each shell
+carries, on each side, K = ceil(2h / dx) layers of ghost particles that enter the fluid's kernel sums as
+boundary particles (kind ``GHOST``), as the wall particles of :mod:`sphfsi.fluid.walls` do: they take the
+pressure extrapolated from the fluid next to them (Adami et al. 2012) and damp the approach through the
+artificial viscosity; in the continuity equation they carry the fluid's mirror velocity (below).
+Impenetrability stays with the pinballs; the ghosts only complete the kernel.
 
 Where they sit. A column of ghosts stands at the centre stress point of each cell of a shell, with the
 cell's area, or, in cells more than 1.5 dx across, at each of its stress points that carry area (the
