@@ -9,7 +9,7 @@ as if the plate were a wall; the kernel (support 2h = 13 mm) reaches across the 
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from sphfsi.case.loader import load_case
@@ -74,6 +74,8 @@ points = st.lists(st.floats(-0.02, 0.02), min_size=3, max_size=3)
 
 @settings(max_examples=300, deadline=None)
 @given(points, points)
+# a crossing point on the screen's rim, computed from either end, once rounded to opposite sides of it
+@example(a=[0.01, 1.9506044486191817e-44, 1.9506044486191817e-44], b=[-0.015625, 0.0, -0.015625])
 def test_the_screen_is_symmetric(a, b):
     """Rows i and j of the neighbour list must agree, or a pair force would act on one side only."""
     assert screens(a, b) == screens(b, a)

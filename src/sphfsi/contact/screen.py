@@ -154,11 +154,16 @@ def _screens(x, i, j, wall_i, wall_j, xk, dk, ek, mk, radius, half_height) -> bo
         return True
     if si * sj >= 0.0:
         return False
-    t = si / (si - sj)
+    # the crossing point from the end below the plane, whichever row asks: the same rounding for both
+    first_end, second_end = np.int64(i), np.int64(j)  # one integer type, whatever the callers' indices
+    below = first_end if si < sj else second_end
+    above = second_end if si < sj else first_end
+    s_below = min(si, sj)
+    t = s_below / (s_below - max(si, sj))
     # p - x_k lies in the tangent plane
-    e0 = x[i, 0] + t * (x[j, 0] - x[i, 0]) - xk[0]
-    e1 = x[i, 1] + t * (x[j, 1] - x[i, 1]) - xk[1]
-    e2 = x[i, 2] + t * (x[j, 2] - x[i, 2]) - xk[2]
+    e0 = x[below, 0] + t * (x[above, 0] - x[below, 0]) - xk[0]
+    e1 = x[below, 1] + t * (x[above, 1] - x[below, 1]) - xk[1]
+    e2 = x[below, 2] + t * (x[above, 2] - x[below, 2]) - xk[2]
     return _within(e0, e1, e2, ek, mk, half_height, r2)
 
 
