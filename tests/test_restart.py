@@ -267,3 +267,17 @@ def test_contact_restart(tmp_path):
     outputs = split_run(tmp_path, write(tmp_path, CASE, "cup.toml"), ["output.frames=2"], steps=120, split=50)
     assert_same_outputs(*outputs)
     assert outputs[3]["contact"]["pairs"] > 0
+
+
+def test_contact_restart_with_shell_completion(tmp_path):
+    """The same cup with the kernel-completion ghosts (placed from the shell each step, their loads handed
+    to it before its forces): the restart repeats the straight run's every output."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "contact"))
+    from test_water_on_shell import CASE
+
+    outputs = split_run(tmp_path, write(tmp_path, CASE, "cup.toml"), ["output.frames=2", "fluid.shell_completion=true"],
+                        steps=120, split=50)
+    assert_same_outputs(*outputs)
+    assert outputs[3]["contact"]["pairs"] > 0

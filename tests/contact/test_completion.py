@@ -67,15 +67,16 @@ def _kernel_sums(model):
     fluid.forces(model.clock)
     ps, nb, h = fluid.particles, fluid.ws.neighbours, fluid.params.h
     sigma = normalisation(3, h)
-    sums = np.full(ps.n, sigma * b3_shape(0.0)) * ps.m / ps.rho
-    for i in np.flatnonzero(ps.kind == FLUID):
-        for s in range(nb.counts[i]):
-            if fluid.ws.screened[i] and fluid.ws.blocked[i, s]:
-                continue
-            j = nb.neighbours[i, s]
-            q = np.linalg.norm(ps.x[i] - ps.x[j]) / h
-            if q < 2.0:
-                sums[i] += sigma * b3_shape(q) * ps.m[j] / ps.rho[j]
+    rows = np.repeat(np.arange(ps.n), nb.counts)
+    slots = np.concatenate([np.arange(c) for c in nb.counts])
+    cols = nb.neighbours[rows, slots]
+    kept = (ps.kind[rows] == FLUID) & ~(fluid.ws.screened[rows] & fluid.ws.blocked[rows, slots])
+    rows, cols = rows[kept], cols[kept]
+    q = np.linalg.norm(ps.x[rows] - ps.x[cols], axis=1) / h
+    near = q < 2.0
+    weights = sigma * np.array([b3_shape(v) for v in q[near]]) * ps.m[cols[near]] / ps.rho[cols[near]]
+    sums = sigma * b3_shape(0.0) * ps.m / ps.rho
+    np.add.at(sums, rows[near], weights)
     return ps, sums
 
 

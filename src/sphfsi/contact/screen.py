@@ -58,14 +58,14 @@ class ShellScreen:
         self.node_shell = np.concatenate([np.full(s.n_nodes, k, dtype=np.int64) for k, s in enumerate(self.shells)]) \
             if self.shells else np.zeros(0, np.int64)
         self.completion = None
-        self._no_ghosts = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)))
+        self._no_ghosts = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3)))  # sized to the rows on use
 
     def complete(self, completion) -> None:
         """Screens the shells' ghost layers too (:mod:`sphfsi.contact.completion`): a ghost's own shell
         does not screen it, and it meets only the fluid on its side of its column's tangent plane."""
         self.completion = completion
-        depth = max(float(np.max(np.abs(completion.height))), 0.0) if completion.n_ghosts else 0.0
-        self.reach += depth
+        if completion.n_ghosts:
+            self.reach += float(np.max(np.abs(completion.height)))
 
     def update(self, x: np.ndarray, neighbours: np.ndarray, counts: np.ndarray, support_radius: float,
                wall: np.ndarray | None = None):
@@ -97,7 +97,9 @@ class ShellScreen:
         if self.completion is not None:
             ghosts = self.completion.row_shell, self.completion.row_point, self.completion.row_normal
         else:
-            ghosts = (np.full(n, -1, dtype=np.int64), np.zeros((n, 3)), np.zeros((n, 3)))
+            if self._no_ghosts[0].shape != (n,):
+                self._no_ghosts = (np.full(n, -1, dtype=np.int64), np.zeros((n, 3)), np.zeros((n, 3)))
+            ghosts = self._no_ghosts
         # where the ghosts have mirror images, those stand beyond the plane for the shell's mirror image,
         # and the wall particles there are screened like any other
         exempt = not (self.completion is not None and self.completion.has_images)
