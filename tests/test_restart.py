@@ -118,6 +118,7 @@ def assert_same_outputs(straight, split_out, whole, second):
     assert second.get("rigid_contact") == whole.get("rigid_contact")
     assert second.get("wall_contact") == whole.get("wall_contact")
     assert second.get("rigid_bodies") == whole.get("rigid_bodies")
+    assert second.get("fracture") == whole.get("fracture")
     assert second["mass"] == whole["mass"]
     a, sa = final_state(straight)
     b, sb = final_state(split_out)
@@ -316,3 +317,21 @@ def test_plastic_shell_restart(tmp_path):
     assert_same_outputs(*outputs)
     energy = outputs[3]["energy"]
     assert energy["shell_plastic"] > 0.0 and energy["shell_damage"] > 0.0 and energy["shell_fracture"] > 0.0
+
+
+def test_fracture_restart(tmp_path):
+    """The notched strip of tests/fracture/notched_strip.py pulled at 1 m/s, split at step 4045 of
+    4400: the first crack (step 4037) is in the checkpoint, the next ones (steps 4051 ... 4067) come
+    after the restart, which rebuilds the cut supports, the hourglass rows and the fragments from the
+    checkpointed cracks. Every output is bitwise the straight run's."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "fracture"))
+    import notched_strip
+
+    case = notched_strip.write_case(tmp_path / "case", "1 m/s", "1 ms", "1 us")
+    outputs = split_run(tmp_path, case, [], steps=4400, split=4045)
+    assert_same_outputs(*outputs)
+    _, split_out, whole, _ = outputs
+    history = read_history(split_out / "history.csv")
+    before = history["strip_cracked"][history["step"] <= 4045]
+    assert 0 < before.max() < history["strip_cracked"][-1]
+    assert whole["fracture"]["strip"]["cracked"] == history["strip_cracked"][-1]

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CaseError
+from .fracture.topology import measures as fracture_measures
 from .leakage import COLUMNS as LEAKAGE_COLUMNS
 from .model import Model
 from .particles import FLUID, ParticleSet
@@ -42,6 +43,8 @@ SHELL_ENERGY_KEYS = ["kinetic", "strain", "plastic", "damage", "fracture", "hour
 SHELL_ENERGY_COLUMNS = [f"energy_shell_{key}" for key in SHELL_ENERGY_KEYS]
 RIGID_ENERGY_KEYS = ["kinetic", "potential", "driven_work"]
 RIGID_ENERGY_COLUMNS = [f"energy_rigid_{key}" for key in RIGID_ENERGY_KEYS]
+# per fracturing shell, prefixed by its name (sphfsi.fracture.topology.measures)
+FRACTURE_COLUMNS = ["cracked", "cracked_area", "crack_length", "fragments", "free_nodes", "largest_fragment_mass"]
 
 
 def energy_now(model: Model) -> dict[str, float]:
@@ -145,8 +148,10 @@ class History:
             self.contact_columns = [name for c in contacts for name in c.columns()]
         self.rigid_columns = [f"{body.name}_{q}{c}" for body in model.rigids for q in ("", "v") for c in "xyz"]
         self.leakage_columns = LEAKAGE_COLUMNS if model.leakage is not None else []
+        self.fracture_columns = [f"{body.name}_{q}" for body in model.shells if body.fracture is not None
+                                 for q in FRACTURE_COLUMNS]
         self.columns = ["time", "step", "dt", *energy_columns, *self.contact_columns, *self.rigid_columns,
-                        *self.leakage_columns, *self.probe_columns]
+                        *self.leakage_columns, *self.fracture_columns, *self.probe_columns]
         self.every = model.history_every
         self.next_time = 0.0
         path = out_dir / "history.csv"
@@ -170,6 +175,10 @@ class History:
             row += [*map(float, body.x), *map(float, body.synchronised_velocity(model.clock))]
         if model.leakage is not None:
             row += model.leakage.sample(model.clock.time)
+        for body in model.shells:
+            if body.fracture is not None:
+                values = fracture_measures(body)
+                row += [values[q] for q in FRACTURE_COLUMNS]
         probes = _probe_values(model) if self.probe_columns else []
         self.writer.append(row + probes)
         self.last_probes = probes

@@ -184,8 +184,28 @@ def _summary(model: Model, monitor: EnergyMonitor, history: History, initial_mas
         **({"wall_contact": model.wall_contact.last} if model.wall_contact is not None else {}),
         **({"rigid_bodies": _rigid_info(model)} if model.rigids else {}),
         **({"leakage": model.leakage.summary(clock.time)} if model.leakage is not None else {}),
+        **({"fracture": _fracture_info(model)} if any(b.fracture is not None for b in model.shells) else {}),
         "pressure_noise": _pressure_noise(model),
     }
+
+
+def _fracture_info(model: Model) -> dict[str, dict]:
+    """Per fracturing shell: its crack measures, the time of its first crack (None before), and its
+    largest fragments with their masses and velocities (:mod:`sphfsi.fracture.topology`)."""
+    from .fracture.topology import fragments, measures
+
+    info = {}
+    for body in model.shells:
+        if body.fracture is None:
+            continue
+        v, _ = body.synchronised_velocities(model.clock)
+        times = body.fracture.crack_time
+        info[body.name] = {
+            **measures(body),
+            "first_crack_time": float(times.min()) if times.size else None,
+            "largest_fragments": fragments(body, v),
+        }
+    return info
 
 
 def _rigid_info(model: Model) -> dict[str, dict]:

@@ -8,9 +8,9 @@ any tension between uniaxial and equibiaxial (1 <= R_nu <= 1.4) it fails between
 The nominal stress (1 - D) sigma_y(p) softens (D_c / (eps_c - eps_s) sigma_y > (1 - D) H), so the strain
 localises: the closed form is checked at 3 ms, before it does, failure at 10 ms.
 
-The failed layers carry nothing, but the strip does not come apart: the MLS supports of the stress
-points on either side of the failed row still span it (the visibility method, which cuts them, is the
-next step of the fracture issue).
+The failed layers carry nothing. The case keeps its failed stress points in place (``fracture =
+false``): with the damage alone, the MLS supports of the stress points on either side of a failed row
+still span it. Cracks and fragments are tested in tests/fracture/test_notched_strip.py.
 """
 
 import sys
@@ -33,7 +33,7 @@ EPS_S, EPS_C, D_C = 0.01, 0.08, 0.3
 CASE = TENSION.replace(
     'hardening_modulus = "2 GPa" } }',
     f'hardening_modulus = "2 GPa" }}, damage = {{ threshold_strain = {EPS_S}, rupture_strain = {EPS_C}, '
-    f"critical_damage = {D_C} }} }}",
+    f"critical_damage = {D_C}, fracture = false }} }}",
 ).replace('"0.2 m/s"', '"1 m/s"')
 
 

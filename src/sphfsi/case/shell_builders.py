@@ -13,6 +13,7 @@ import numpy as np
 from sphfsi.case.schema import Case
 from sphfsi.case.shell_schema import Shell
 from sphfsi.errors import CaseError
+from sphfsi.fracture.topology import make_fracture
 from sphfsi.shell import geometry
 from sphfsi.shell.boundary import clamp, nodes_in_box, nodes_on_plane, simply_support, symmetry_plane
 from sphfsi.materials.plasticity import plastic_material
@@ -121,7 +122,10 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
             if on_plane.any() and np.dot(X[on_plane].mean(axis=0) - centre, normal) < 0.0:
                 normal = -normal
             mirror[on_plane] = normal
-    return ShellBody(shell.name, model, state, tuple(loads), grav, prescribed, surface=surface, mirror_normal=mirror)
+    body = ShellBody(shell.name, model, state, tuple(loads), grav, prescribed, surface=surface, mirror_normal=mirror)
+    if m.plasticity is not None and m.damage is not None and m.damage.fracture:
+        body.fracture = make_fracture(model, surface.spacing, body.ties)
+    return body
 
 
 def build_shells(case: Case) -> list[ShellBody]:

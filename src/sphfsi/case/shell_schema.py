@@ -191,13 +191,16 @@ class Damage(Section):
     ``threshold_strain`` eps_s and ``rupture_strain`` eps_c (uniaxial: damage starts at p = eps_s and
     reaches ``critical_damage`` D_c at p = eps_c; other triaxialities scale p by R_nu), and the delayed
     damage's ``delay_time`` tau_c (the inverse of the largest damage rate; 0: the local model) and
-    ``delay_exponent`` a. A layer whose delayed damage reaches D_c fails: its stress is zero from then on."""
+    ``delay_exponent`` a. A layer whose delayed damage reaches D_c fails: its stress is zero from then on.
+    A stress point whose layers have all failed cracks (:mod:`sphfsi.fracture.topology`), unless
+    ``fracture = false``, which leaves failed points in place (damage without fracture)."""
 
     threshold_strain: Annotated[float, quantity("[]"), Field(ge=0)]
     rupture_strain: Annotated[float, quantity("[]"), Field(gt=0)]
     critical_damage: Annotated[float, quantity("[]"), Field(gt=0, le=1)]
     delay_time: Annotated[float, quantity("[time]"), Field(ge=0)] = 0.0
     delay_exponent: Annotated[float, quantity("[]"), Field(gt=0)] = 10.0
+    fracture: bool = True
 
 
 class Material(Section):

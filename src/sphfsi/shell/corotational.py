@@ -101,6 +101,26 @@ def _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, a):
                          s13 * l1 + s23 * l2)
 
 
+@njit(cache=True)
+def current_frame4(g1, g2):
+    """(e1, e2, e3, rows): the bisector frame of the tangents g_1, g_2 (four-lane vectors) as four-lane
+    columns, and the rows of R = [e1 | e2 | e3] as four-lane vectors (for :func:`_in_frame`)."""
+    e1, e2, e3 = bisector_frame(_xyz(g1), _xyz(g2))
+    rows = (from_xyz((e1[0], e2[0], e3[0])), from_xyz((e1[1], e2[1], e3[1])), from_xyz((e1[2], e2[2], e3[2])))
+    return from_xyz(e1), from_xyz(e2), from_xyz(e3), rows
+
+
+@njit(cache=True)
+def _add_layer(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, w, zeta, n1, n2, m1, m2, t):
+    """The resultant sums (N_1, N_2, M_1, M_2, T) with one thickness point added: the columns of its
+    P J0^-T (:func:`_piola_column`) times its thickness weight ``w`` (and ``zeta`` for the moments)."""
+    p1 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 0)
+    p2 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 1)
+    p3 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 2)
+    return (plus_scaled4(n1, w, p1), plus_scaled4(n2, w, p2), plus_scaled4(m1, w * zeta, p1),
+            plus_scaled4(m2, w * zeta, p2), plus_scaled4(t, w, p3))
+
+
 @njit(parallel=True, cache=True)
 def corotational_resultants(
     indptr, nodes, phi, dphi, xd, J0_inverse, zeta, thickness_weight, weight, shear_weight, active,
@@ -136,9 +156,7 @@ def corotational_resultants(
             continue
         g1, g2, dd1, dd2, ds = support_sums4(s, indptr, nodes, phi, dphi, xd)
         u, u1, u2, n = renormalised4(dd1, dd2, ds)
-        e1, e2, e3 = bisector_frame(_xyz(g1), _xyz(g2))
-        rows = (from_xyz((e1[0], e2[0], e3[0])), from_xyz((e1[1], e2[1], e3[1])), from_xyz((e1[2], e2[2], e3[2])))
-        e1, e2, e3 = from_xyz(e1), from_xyz(e2), from_xyz(e3)
+        e1, e2, e3, rows = current_frame4(g1, g2)
         w_in, w_sh = weight[s], shear_weight[s]
         n1 = n2 = m1 = m2 = t = zero4()
         for q in range(zeta.shape[0]):
@@ -195,19 +213,68 @@ def corotational_resultants(
             # area-weighted local Cauchy stress: in-plane by weight, transverse shear by shear_weight
             w_in_t, w_sh_t = w_in * thinning * keep, w_sh * thinning * keep
             sigma = (w_in_t * sig[0], w_in_t * sig[1], w_in_t * sig[2], w_sh_t * sig[3], w_sh_t * sig[4])
-            p1 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 0)
-            p2 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 1)
-            p3 = _piola_column(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, 2)
             w = thickness_weight[s, q]
             energy[s] += w * J * (w_in * work_in + w_sh * work_shear)
             if material:
                 dissipation[s, PLASTIC_WORK] += w * J * w_in * works[0]
                 dissipation[s, DAMAGE_WORK] += w * J * (w_in * works[1] + w_sh * works[2])
                 dissipation[s, FRACTURE_RELEASE] += w * J * (w_in * works[3] + w_sh * works[4])
-            n1 = plus_scaled4(n1, w, p1)
-            n2 = plus_scaled4(n2, w, p2)
-            m1 = plus_scaled4(m1, w * zeta[q], p1)
-            m2 = plus_scaled4(m2, w * zeta[q], p2)
-            t = plus_scaled4(t, w, p3)
+            n1, n2, m1, m2, t = _add_layer(e1, e2, e3, rows, sigma, k1, k2, k3, J0i, w, zeta[q], n1, n2, m1, m2, t)
+        m1, m2, t = through_renormalisation4(dd1, dd2, u, n, m1, m2, t)
+        store_resultants4(s, R_out, n1, n2, m1, m2, t)
+
+
+@njit(parallel=True, cache=True)
+def deformation_gradients(rows, indptr, nodes, phi, dphi, xd, J0_inverse, zeta, F_state):
+    """F = G(zeta) J0(zeta)^-1 at the configuration ``xd`` for the stress points ``rows``, written into
+    ``F_state`` (Ns, Ng, 3, 3): the F^n that :func:`corotational_resultants` would have stored with these
+    shape functions. A fracture's local rebuild re-bases F^n with it, so that new shape functions do not
+    read as a strain increment."""
+    for r in prange(rows.shape[0]):
+        s = rows[r]
+        g1, g2, dd1, dd2, ds = support_sums4(s, indptr, nodes, phi, dphi, xd)
+        u, u1, u2, n = renormalised4(dd1, dd2, ds)
+        for q in range(zeta.shape[0]):
+            J0i = J0_inverse[s, q]
+            c1 = plus_scaled4(g1, zeta[q], u1)
+            c2 = plus_scaled4(g2, zeta[q], u2)
+            f1 = _combination4(c1, c2, u, J0i[0, 0], J0i[1, 0], J0i[2, 0])
+            f2 = _combination4(c1, c2, u, J0i[0, 1], J0i[1, 1], J0i[2, 1])
+            f3 = _combination4(c1, c2, u, J0i[0, 2], J0i[1, 2], J0i[2, 2])
+            Fn = F_state[s, q]
+            for k in range(3):
+                Fn[k, 0], Fn[k, 1], Fn[k, 2] = lane(f1, k), lane(f2, k), lane(f3, k)
+
+
+@njit(parallel=True, cache=True)
+def stored_stress_resultants(rows, indptr, nodes, phi, dphi, xd, J0_inverse, zeta, thickness_weight, weight,
+                             shear_weight, active, F_state, stress, keep, thinning, R_out):
+    """The resultants ``R_out`` of the stress points ``rows`` from their stored stresses at the
+    configuration ``xd``, whose F^n ``F_state`` holds (:func:`deformation_gradients`): the second half
+    of :func:`corotational_resultants` without a stress update. ``keep`` (Ns, Ng) is the nominal over
+    effective stress of each layer (1 - D_r, 0 once failed, 1 when elastic) and ``thinning`` its
+    thickness stretch. A fracture's rebuild uses it so that the forces at t^n already see the new
+    shape functions, as the stress work of the next step will."""
+    for r in prange(rows.shape[0]):
+        s = rows[r]
+        if not active[s]:
+            zero_resultants(s, R_out)
+            continue
+        g1, g2, dd1, dd2, ds = support_sums4(s, indptr, nodes, phi, dphi, xd)
+        u, u1, u2, n = renormalised4(dd1, dd2, ds)
+        e1, e2, e3, rows3 = current_frame4(g1, g2)
+        n1 = n2 = m1 = m2 = t = zero4()
+        for q in range(zeta.shape[0]):
+            J0i = J0_inverse[s, q]
+            Fn = F_state[s, q]
+            f1, f2, f3 = _column4(Fn, 0), _column4(Fn, 1), _column4(Fn, 2)
+            k1, k2, k3 = _cross4(f2, f3), _cross4(f3, f1), _cross4(f1, f2)
+            J = _dot4(f1, k1) * thinning[s, q]
+            sig = stress[s, q]
+            w_in_t = weight[s] * thinning[s, q] * keep[s, q]
+            w_sh_t = shear_weight[s] * thinning[s, q] * keep[s, q]
+            sigma = (w_in_t * sig[0], w_in_t * sig[1], w_in_t * sig[2], w_sh_t * sig[3], w_sh_t * sig[4])
+            n1, n2, m1, m2, t = _add_layer(e1, e2, e3, rows3, sigma, k1, k2, k3, J0i, thickness_weight[s, q],
+                                           zeta[q], n1, n2, m1, m2, t)
         m1, m2, t = through_renormalisation4(dd1, dd2, u, n, m1, m2, t)
         store_resultants4(s, R_out, n1, n2, m1, m2, t)

@@ -48,7 +48,11 @@ from .internal_forces import (
 
 @dataclass
 class ShellModel:
-    """Reference data of one shell body: constant during a run (until fracture edits the supports)."""
+    """Reference data of one shell body. Constant during a run, but for its topology: the shape
+    functions ``phi``, ``dphi``, the flags ``active``, ``J0_inverse`` and ``transposed`` (and the
+    hourglass control's rows), which a fracture's local rebuild edits in place
+    (:mod:`sphfsi.fracture.topology`, which checkpoints what it changed). The CSR structure (``indptr``,
+    ``nodes``), the masses and the inertias never change."""
 
     X: np.ndarray
     N: np.ndarray
@@ -79,6 +83,11 @@ class ShellModel:
     area: np.ndarray | None = None  # node areas A_I (m^2): m_I = rho t A_I, and the loads' areas
     hourglass: object = None  # sphfsi.shell.hourglass.HourglassControl, or None
     plasticity: object = None  # sphfsi.materials.plasticity.PlasticMaterial, or None (elastic)
+    # the reference supports a fracture's local rebuild starts from: each entry's local coordinates
+    # (nnz, 2, m), the supports h_s (Ns,, m) and the requested MLS order
+    support_xi: np.ndarray | None = None
+    support_h: np.ndarray | None = None
+    mls_order: int = 1
 
     @property
     def n_nodes(self) -> int:
@@ -192,6 +201,7 @@ class ShellForces:
     plastic_energy: float = 0.0
     damage_energy: float = 0.0
     fracture_energy: float = 0.0
+    resultants: np.ndarray = field(repr=False, default=None)  # R (Ns, 20) of internal_forces
 
 
 def internal_forces(
@@ -228,6 +238,7 @@ def internal_forces(
         strain_energy = float(np.sum(energy))
     gather_nodal_forces(*model.transposed, R, f, h)
     forces = _with_hourglass(model, x, d, f, h, strain_energy, R)
+    forces.resultants = R
     if works is not None:
         forces.plastic_energy = float(works[layers.PLASTIC_WORK])
         forces.damage_energy = float(works[layers.DAMAGE_WORK])
@@ -371,7 +382,8 @@ def model_from_surface(
     distance = cKDTree(surface.X).query(surface.X, k=3)[0]
     closest = np.where(distance[:, 1] > 0.0, distance[:, 1], distance[:, 2])
     indptr, nodes, xi = stress_point_supports(surface.X, surface.patch, surface.Xs, surface.frame, surface.patch_s, 2 * h)
-    mls = mls_shape_functions(indptr, xi, np.full(surface.Xs.shape[0], h), order)
+    support_h = np.full(surface.Xs.shape[0], h)
+    mls = mls_shape_functions(indptr, xi, support_h, order)
     model = make_shell_model(
         surface.X, surface.N, quadrature_areas(indptr, nodes, mls.phi, surface.weight, surface.X.shape[0]),
         indptr, nodes, mls.phi, mls.dphi, surface.frame, surface.weight,
@@ -379,6 +391,7 @@ def model_from_surface(
         thickness=surface.thickness, spacing=float(closest.min()), fixed=fixed, damping=damping,
         thickness_points=thickness_points, thickness_rule=thickness_rule, constitutive=constitutive,
     )
+    model.support_xi, model.support_h, model.mls_order = xi, support_h, order
     if hourglass > 0.0:
         model.hourglass = make_hourglass_control(
             surface.X, surface.N, surface.patch, model.area, 2 * h, h, young=young, poisson=poisson,

@@ -55,6 +55,10 @@ class HourglassControl:
     k_t: np.ndarray
     k_n: np.ndarray
     k_d: np.ndarray
+    # the reference part a fracture's rebuild starts from: each pair's local coordinates (m) and the
+    # support h (m) of the quadratic MLS
+    xi: np.ndarray | None = None
+    h: float = 0.0
 
 
 def _node_frames(N: np.ndarray) -> np.ndarray:
@@ -91,7 +95,7 @@ def make_hourglass_control(X, N, patch, area, radius, h, *, young, poisson, thic
     return HourglassControl(
         indptr=indptr, partners=partners, psi=psi, t_indptr=t_indptr, t_rows=rows[order], t_entry=order,
         r0=r0, q0=q0, k_t=beta * young * thickness * area / spacing**2, k_n=beta * D * area / spacing**4,
-        k_d=beta * D * area / spacing**2,
+        k_d=beta * D * area / spacing**2, xi=xi, h=h,
     )
 
 
@@ -130,6 +134,16 @@ def _transpose_gathers(psi, t_indptr, t_rows, t_entry, g_r, g_q, h_own, f, h):
         for c in range(3):
             f[j, c] = fj[c]
             h[j, c] = hj[c] + h_own[j, c]
+
+
+def reference_residuals(control: HourglassControl, X: np.ndarray, N: np.ndarray, rows: np.ndarray) -> None:
+    """r0 and q0 of the nodes ``rows`` recomputed with the current psi (after a fracture's rebuild)."""
+    n = X.shape[0]
+    r0, q0 = np.zeros((n, 3)), np.zeros((n, 3))
+    _residuals(control.indptr, control.partners, control.psi, X, np.zeros((n, 3)), r0)
+    _residuals(control.indptr, control.partners, control.psi, N, np.zeros((n, 3)), q0)
+    control.r0[rows] = r0[rows]
+    control.q0[rows] = q0[rows]
 
 
 def hourglass_forces(control: HourglassControl, x: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

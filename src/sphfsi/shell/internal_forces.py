@@ -269,15 +269,17 @@ def _fibre_matrix(g, dd, ds, zeta, out):
         out[c, 2] = ds[c]
 
 
-def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse):
-    """J0(zeta_g)^-1 (Ns, Ng, 3, 3) from the reference positions X and normals N."""
-    _reference_jacobians(indptr, nodes, phi, dphi, positions_and_directors(X, N), zeta, J0_inverse)
+def reference_jacobians(indptr, nodes, phi, dphi, X, N, zeta, J0_inverse, rows=None):
+    """J0(zeta_g)^-1 (Ns, Ng, 3, 3) from the reference positions X and normals N, at every stress point
+    or at those of ``rows`` (a fracture's local rebuild)."""
+    rows = np.arange(indptr.shape[0] - 1) if rows is None else np.ascontiguousarray(rows, dtype=np.int64)
+    _reference_jacobians(rows, indptr, nodes, phi, dphi, positions_and_directors(X, N), zeta, J0_inverse)
 
 
 @njit(parallel=True, cache=True)
-def _reference_jacobians(indptr, nodes, phi, dphi, XN, zeta, J0_inverse):
-    n_sp = indptr.shape[0] - 1
-    for s in prange(n_sp):
+def _reference_jacobians(rows, indptr, nodes, phi, dphi, XN, zeta, J0_inverse):
+    for r in prange(rows.shape[0]):
+        s = rows[r]
         g = np.empty((2, 3))
         dd = np.empty((2, 3))
         ds = np.empty(3)

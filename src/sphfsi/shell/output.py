@@ -117,7 +117,17 @@ def node_fields(body: ShellBody, clock) -> dict[str, np.ndarray]:
         "angular_velocity": omega,
         "fixed_dofs": model.fixed.sum(axis=1).astype(np.int32),
         "mass": model.mass,
+        **fragment_fields(body),
     }
+
+
+def fragment_fields(body: ShellBody) -> dict[str, np.ndarray]:
+    """Point data of a fracturing shell's nodes: the fragment each belongs to (numbered from 0 in the
+    order of their first node) and whether it is free (no stress point sees it); nothing otherwise."""
+    fracture = body.fracture
+    if fracture is None:
+        return {}
+    return {"fragment": fracture.labels.astype(np.int32), "free_node": fracture.free.astype(np.int8)}
 
 
 def stress_point_fields(body: ShellBody) -> dict[str, np.ndarray]:
@@ -137,6 +147,7 @@ def stress_point_fields(body: ShellBody) -> dict[str, np.ndarray]:
         "stress_top": stress[:, TOP],
         "active": body.model.active,
         **layer_fields(body),
+        **({"cracked": body.fracture.cracked.astype(np.int8)} if body.fracture is not None else {}),
     }
 
 

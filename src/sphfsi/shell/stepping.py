@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..constraints.supports import ShellSupports, apply_supports
+from ..fracture import topology
 from ..constraints.ties import ShellTies, apply_ties
 from .dynamics import (
     ShellForces,
@@ -77,6 +78,8 @@ class ShellBody:
     # pressure on its ghost layers (sphfsi.contact.completion); they join the external loads
     coupled_force: np.ndarray | None = None
     coupled_moment: np.ndarray | None = None
+    # the cracks of a shell whose layers fail (sphfsi.fracture.topology), None where it cannot crack
+    fracture: object = None
 
     def __post_init__(self):
         n = self.model.n_nodes
@@ -89,6 +92,7 @@ class ShellBody:
         self._damping_loss = np.zeros(n)
         self._moves_supports = bool(np.any(self.prescribed_velocity[self.model.fixed[:, :3]] != 0.0))
         self._held_everywhere = bool(np.all(self.model.fixed))
+        self._closing = None  # the old topology's (force, moment) at t^n after a crack at t^n
         if self.ties is None:
             self.ties = self.surface.ties if self.surface is not None else np.zeros((0, 2), dtype=np.int64)
         self.ties = np.ascontiguousarray(self.ties, dtype=np.int64)
@@ -110,13 +114,14 @@ class ShellBody:
         """
         model, state = self.model, self.state
         self.forces_now = internal_forces(model, state.x, state.d, state, clock.dt_previous)
+        self._closing = topology.crack(self, clock.time) if self.fracture is not None else None
         external_loads(
             self.loads, state.d, model.mass, self.gravity, clock.time, self.external_force, self.external_moment
         )
         self.external_force += self.coupled_force
         self.external_moment += self.coupled_moment
         # The trapezoid of [t^{n-1}, t^n] closes with the forces at t^n and v^{n-1/2}.
-        state.external_work += 0.5 * clock.dt_previous * _power(self, state.v, state.omega)
+        state.external_work += 0.5 * clock.dt_previous * _power(self, state.v, state.omega, self._closing_force())
         if self._held_everywhere:
             return math.inf  # nothing moves but by the supports' prescribed velocity: no wave to resolve
         return stable_time_step(model)
@@ -125,12 +130,28 @@ class ShellBody:
         """(f_ext - f) / m at t^n (m/s^2, (Nn, 3)), from :meth:`forces`."""
         return (self.external_force - self.forces_now.force) / self.model.mass[:, None]
 
+    def _closing_force(self) -> np.ndarray:
+        """The internal force that closes the step [t^{n-1}, t^n]: that of the topology before a crack
+        of this step (:func:`sphfsi.fracture.topology.crack`), else the force at t^n."""
+        return self.forces_now.force if self._closing is None else self._closing[0]
+
+    def _closing_moment(self) -> np.ndarray:
+        return self.forces_now.moment if self._closing is None else self._closing[1]
+
     def kick(self, clock, dt: float) -> None:
-        """Phase 2: v*, omega* over dt^n."""
+        """Phase 2: v*, omega* over dt^n. After a crack at t^n, the half of the kick that closes the
+        last step uses the old topology's forces and the half that opens the next the new one's, so
+        that each step's kinetic energy change is the work of the forces its stress work used."""
         model, state, forces = self.model, self.state, self.forces_now
+        force, moment = forces.force, forces.moment
+        span = clock.kick_step(dt)
+        if self._closing is not None and span > 0.0:
+            before = 0.5 * clock.dt_previous / span
+            force = before * self._closing[0] + (1.0 - before) * force
+            moment = before * self._closing[1] + (1.0 - before) * moment
         _kick(
-            state.v, state.omega, state.d, self.external_force - forces.force, self.external_moment - forces.moment,
-            model.mass, model.rotary_inertia, clock.kick_step(dt),
+            state.v, state.omega, state.d, self.external_force - force, self.external_moment - moment,
+            model.mass, model.rotary_inertia, span,
         )
 
     def drift(self, clock, dt: float) -> None:
@@ -141,17 +162,17 @@ class ShellBody:
             _damp(state.v, state.omega, state.d, model.mass, model.rotary_inertia, model.fixed,
                   1.0 - model.damping * clock.kick_step(dt), self._damping_loss)
             state.damping_work += float(np.sum(self._damping_loss))
-        state.external_work += 0.5 * dt * _power(self, state.v, state.omega)
+        state.external_work += 0.5 * dt * _power(self, state.v, state.omega, self.forces_now.force)
         _drift(state.x, state.v, state.d, state.omega, dt)
 
     def synchronised_velocities(self, clock) -> tuple[np.ndarray, np.ndarray]:
         """(v^n, omega^n): the half-step velocities kicked by dt^{n-1/2} / 2 with the forces at t^n, then
         supported and tied (the ties' constraint forces are not in the forces: without them two tied
         nodes would seem to fly apart)."""
-        model, state, forces = self.model, self.state, self.forces_now
+        model, state = self.model, self.state
         v, omega = state.v.copy(), state.omega.copy()
-        _kick(v, omega, state.d, self.external_force - forces.force, self.external_moment - forces.moment,
-              model.mass, model.rotary_inertia, 0.5 * clock.dt_previous)
+        _kick(v, omega, state.d, self.external_force - self._closing_force(),
+              self.external_moment - self._closing_moment(), model.mass, model.rotary_inertia, 0.5 * clock.dt_previous)
         apply_supports(self, v, omega)
         apply_ties(self, v, omega)
         return v, omega
@@ -166,6 +187,8 @@ class ShellBody:
         plastic = self.forces_now.plastic_energy
         damage = self.forces_now.damage_energy
         fracture = self.forces_now.fracture_energy
+        if self.fracture is not None:
+            fracture += self.fracture.hourglass_release
         hourglass = self.forces_now.hourglass_energy
         damped = self.state.damping_work
         work = self.state.external_work
@@ -184,7 +207,12 @@ class ShellBody:
     def save(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         prefix = f"shell.{self.name}."
         arrays = {prefix + k: getattr(self.state, k) for k in ARRAYS if getattr(self.state, k) is not None}
-        return arrays, {prefix + k: getattr(self.state, k) for k in SCALARS}
+        scalars = {prefix + k: getattr(self.state, k) for k in SCALARS}
+        if self.fracture is not None:
+            more_arrays, more_scalars = topology.save(self.fracture, prefix)
+            arrays |= more_arrays
+            scalars |= more_scalars
+        return arrays, scalars
 
     def load(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
         from ..errors import CaseError
@@ -198,14 +226,18 @@ class ShellBody:
                 setattr(self.state, k, np.ascontiguousarray(arrays[prefix + k]))
         for k in SCALARS:
             setattr(self.state, k, scalars[prefix + k])
+        if self.fracture is not None:
+            topology.load(self.fracture, prefix, arrays, scalars)
+            topology.restore(self)
 
 
-def _power(body: ShellBody, v: np.ndarray, omega: np.ndarray) -> float:
-    """Power of the external loads and of the supports' reactions at velocities (v, omega), W."""
+def _power(body: ShellBody, v: np.ndarray, omega: np.ndarray, internal: np.ndarray) -> float:
+    """Power of the external loads and of the supports' reactions at velocities (v, omega), W, with the
+    internal forces ``internal``."""
     power = float(np.sum(body.external_force * v) + np.sum(body.external_moment * omega))
     if body._moves_supports:
         # A node moved at a constant prescribed velocity is held by the reaction f - f_ext.
         fixed = body.model.fixed[:, :3]
-        reaction = body.forces_now.force - body.external_force
+        reaction = internal - body.external_force
         power += float(np.sum((reaction * body.prescribed_velocity)[fixed]))
     return power

@@ -1,0 +1,421 @@
+"""Cracks in an SPH shell: failed stress points, the visibility rebuild, free fragments (method.md 6.6-6.8).
+
+A stress point is **cracked** when every layer through its thickness has failed (its delayed damage D_r
+has reached D_c, :mod:`sphfsi.shell.layers`). At the step where that happens:
+
+1. the stress point is eliminated, and the elastic energy it still stored (its stress work less its
+   plastic work, damage work and the release of its failed layers) is booked as fracture release;
+2. it becomes an opaque crack segment through its reference position, of length sqrt(2) Delta,
+   perpendicular to the largest principal strain of its mid-surface (the loading direction; the stress
+   of failed layers is already zero), in the reference tangent plane (:mod:`sphfsi.fracture.visibility`);
+3. every stress point whose support reaches the new segments is rebuilt: the support entries whose line
+   of sight crosses any crack are hidden (their local coordinates are moved outside the support, so
+   their weight is zero and the CSR structure stays as it is), the MLS shape functions are recomputed
+   from the reference coordinates, with the order lowered where too few nodes remain visible (a Shepard
+   point, or one whose visible nodes lie nearly on a line or fit with a moment matrix of conditioning
+   below 1e-3, is INACTIVE, and a point with no visible node ELIMINATED: neither carries force, and
+   the energy they stored is released as in 1), J0 is recomputed, and F^n is re-based on the new shape
+   functions at the current configuration, so that the change of basis is not read as a strain; the
+   forces at t^n are recomputed on the new topology from the stored stresses;
+4. the hourglass control's node-to-node rows are rebuilt the same way: a pair across a crack, or with
+   a node that no stress point sees any more, is hidden, and a row that cannot be rebuilt loses its
+   control. The hourglass energy that a rebuild takes away is booked as fracture release too.
+
+Nothing changes the node masses or inertias. A node that no active stress point sees is a **free
+node**: no internal force acts on it, and it keeps its mass and momentum (and its pinball). The
+**fragments** are the connected components of the graph of nodes and active stress points (an edge
+for every visible support entry) plus the ties between patches.
+
+Measures reported over time (history.csv, summary.json):
+
+* ``cracked``: the number of cracked stress points; ``cracked_area``: the sum of their weights (m^2);
+* ``crack_length`` (m): the length of the union of the crack segments, pieces closer than Delta
+  taken as one (a crack runs through a band of failed stress points up to a cell wide): each segment
+  is sampled every Delta / 16, a greedy pass keeps the samples farther than Delta from every sample
+  kept before, and each kept sample stands for Delta of length. The segments of stress points next to
+  a free edge reach past it by up to sqrt(2) Delta / 2, which is counted;
+* ``fragments``, ``free_nodes``, and per fragment its nodes, mass, centre and velocity.
+
+What a rebuild changes is checkpointed (hidden entries, cracks, the disabled hourglass rows, the
+released energy); everything else is recomputed from it on restart, row by row with the same inputs,
+so a restarted run is bitwise the straight one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from ..mls import ACTIVE, ELIMINATED, INACTIVE, mls_shape_functions
+from ..shell import layers
+from ..shell.corotational import deformation_gradients, stored_stress_resultants
+from ..shell.hourglass import hourglass_forces, reference_residuals
+from ..shell.internal_forces import gather_nodal_forces, node_supports, positions_and_directors, reference_jacobians
+from .visibility import CRACK_LENGTH_IN_SPACINGS, crack_direction_local, crack_segments, hidden_node_pairs, hidden_support_entries
+
+# a hidden entry's local coordinates are moved to this many supports h from the stress point, outside
+# the B3 support (2 h): weight and shape functions zero
+HIDDEN_DISTANCE = 4.0
+# the smallest lambda_min / lambda_max of the moment matrix with which a rebuilt stress point still
+# carries stress (a full support has 0.1 ... 0.5)
+REBUILT_CONDITIONING = 1e-3
+LENGTH_SAMPLES_PER_SPACING = 16
+LENGTH_RESOLUTION_IN_SPACINGS = 1.0
+
+
+@dataclass
+class ShellFracture:
+    """The cracks of one shell and the topology they cut (module docstring)."""
+
+    spacing: float  # Delta (m): the crack segments are sqrt(2) Delta long
+    critical_damage: float  # D_c
+    hidden: np.ndarray  # (nnz,) bool: support entries cut by a crack
+    cracked: np.ndarray  # (Ns,) bool
+    crack_sp: np.ndarray  # (K,) int64: the cracked stress points, in the order they cracked
+    crack_a: np.ndarray  # (K, 3) crack segment ends, reference configuration (m)
+    crack_b: np.ndarray
+    crack_time: np.ndarray  # (K,) s
+    hourglass_hidden: np.ndarray  # (nnz_hg,) bool
+    hourglass_off: np.ndarray  # (Nn,) bool: rows whose control was removed
+    hourglass_release: float = 0.0  # J
+    # derived from the above (recomputed on restart)
+    status: np.ndarray | None = None  # (Ns,) int8 MLS status, ELIMINATED where cracked
+    labels: np.ndarray | None = None  # (Nn,) fragment of each node, numbered by first node
+    free: np.ndarray | None = None  # (Nn,) bool
+    _length: tuple = field(default=(-1, 0.0), repr=False)  # (cracks counted, length)
+
+    @property
+    def n_cracks(self) -> int:
+        return int(self.crack_sp.shape[0])
+
+
+def make_fracture(model, spacing: float, ties=None) -> ShellFracture:
+    """The fracture state of an uncracked shell ``model`` (:class:`sphfsi.shell.dynamics.ShellModel`
+    with plasticity and damage), cracks of length sqrt(2) ``spacing``; ``ties`` (K, 2) join fragments."""
+    ns, nn = model.n_stress_points, model.n_nodes
+    hourglass = model.hourglass
+    fracture = ShellFracture(
+        spacing=float(spacing), critical_damage=float(model.plasticity.damage[layers.D_C]),
+        hidden=np.zeros(model.nodes.shape[0], dtype=bool), cracked=np.zeros(ns, dtype=bool),
+        crack_sp=np.zeros(0, dtype=np.int64), crack_a=np.zeros((0, 3)), crack_b=np.zeros((0, 3)),
+        crack_time=np.zeros(0),
+        hourglass_hidden=np.zeros(0 if hourglass is None else hourglass.partners.shape[0], dtype=bool),
+        hourglass_off=np.zeros(nn, dtype=bool),
+    )
+    fracture.status = np.where(model.active, ACTIVE, ELIMINATED).astype(np.int8)
+    _relabel(model, fracture, ties)
+    return fracture
+
+
+def newly_cracked(fracture: ShellFracture, sp_layers: np.ndarray) -> np.ndarray:
+    """The stress points not yet cracked whose every layer has failed (D_r >= D_c), ascending."""
+    failed = np.all(sp_layers[:, :, layers.DELAYED_DAMAGE] >= fracture.critical_damage, axis=1)
+    return np.flatnonzero(failed & ~fracture.cracked)
+
+
+def crack_directions(F: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """Unit crack directions (K, 3), reference configuration: perpendicular, in the tangent plane
+    (T1, T2) of each stress point, to the largest principal Green strain of its mean F (K, Ng, 3, 3)
+    over the thickness points."""
+    mean = F.mean(axis=1)
+    C = np.einsum("kji,kjl->kil", mean, mean)
+    t1, t2 = frame[:, :, 0], frame[:, :, 1]
+    e11 = 0.5 * (np.einsum("ki,kij,kj->k", t1, C, t1) - 1.0)
+    e22 = 0.5 * (np.einsum("ki,kij,kj->k", t2, C, t2) - 1.0)
+    e12 = 0.5 * np.einsum("ki,kij,kj->k", t1, C, t2)
+    local = np.array([crack_direction_local(a, b, c) for a, b, c in zip(e11, e22, e12)]).reshape(-1, 2)
+    return local[:, :1] * t1 + local[:, 1:] * t2
+
+
+def _row_entries(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sub_indptr, entries): the CSR of ``rows`` alone and the positions of its entries in the whole."""
+    counts = indptr[rows + 1] - indptr[rows]
+    sub = np.zeros(rows.shape[0] + 1, dtype=np.int64)
+    np.cumsum(counts, out=sub[1:])
+    entries = np.repeat(indptr[rows] - sub[:-1], counts) + np.arange(sub[-1], dtype=np.int64)
+    return sub, entries
+
+
+def _shape_functions(model, fracture: ShellFracture, rows: np.ndarray) -> np.ndarray:
+    """Recompute phi, dphi of ``rows`` with their hidden entries moved out of the support; returns
+    their MLS status (ELIMINATED where cracked) and writes it into ``fracture.status``."""
+    sub, entries = _row_entries(model.indptr, rows)
+    xi = model.support_xi[entries].copy()
+    h = model.support_h[rows]
+    row_of = np.repeat(np.arange(rows.shape[0]), np.diff(sub))
+    hide = fracture.hidden[entries]
+    xi[hide] = HIDDEN_DISTANCE * h[row_of[hide], None]
+    mls = mls_shape_functions(sub, xi, h, model.mls_order)
+    model.phi[entries] = mls.phi
+    model.dphi[entries] = mls.dphi
+    # a point whose visible nodes lie nearly on a line (MLS keeps it with a 1D basis) or whose fit is
+    # ill-conditioned cannot carry a membrane state: its J0 would be singular, its strains amplified noise
+    weak = (mls.status == ACTIVE) & (mls.conditioning < REBUILT_CONDITIONING)
+    status = np.where(weak, INACTIVE, mls.status)
+    status = np.where(fracture.cracked[rows], ELIMINATED, status).astype(np.int8)
+    fracture.status[rows] = status
+    model.active[rows] = status == ACTIVE
+    return status
+
+
+def _visible_entries(model, fracture: ShellFracture) -> np.ndarray:
+    """Mask over the support entries: not hidden, in an active stress point, inside the support."""
+    rows = np.repeat(np.arange(model.n_stress_points), np.diff(model.indptr))
+    inside = np.hypot(model.support_xi[:, 0], model.support_xi[:, 1]) < 2.0 * model.support_h[rows]
+    return ~fracture.hidden & model.active[rows] & inside
+
+
+def _relabel(model, fracture: ShellFracture, ties) -> None:
+    """Free nodes and fragment labels from the visible entries (and the ties)."""
+    nn, ns = model.n_nodes, model.n_stress_points
+    visible = _visible_entries(model, fracture)
+    rows = np.repeat(np.arange(ns), np.diff(model.indptr))[visible]
+    cols = model.nodes[visible]
+    fracture.free = np.bincount(cols, minlength=nn) == 0
+    a = np.concatenate([cols, np.zeros(0, dtype=np.int64) if ties is None else ties[:, 0]])
+    b = np.concatenate([nn + rows, np.zeros(0, dtype=np.int64) if ties is None else ties[:, 1]])
+    graph = coo_matrix((np.ones(a.shape[0]), (a, b)), shape=(nn + ns, nn + ns))
+    _, labels = connected_components(graph, directed=False)
+    node_labels = labels[:nn]
+    _, first, inverse = np.unique(node_labels, return_index=True, return_inverse=True)
+    # fragments numbered in the order of their first node
+    rank = np.empty(first.shape[0], dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.shape[0])
+    fracture.labels = rank[inverse]
+
+
+def _nearby(points: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
+    """Indices (ascending) of ``points`` within ``radius`` of any of ``centres``."""
+    found = cKDTree(points).query_ball_point(centres, radius)
+    return np.unique(np.concatenate([np.asarray(f, dtype=np.int64) for f in found] + [np.zeros(0, np.int64)]))
+
+
+def _rebuild_stress_points(model, fracture: ShellFracture, rows: np.ndarray, surface) -> None:
+    """Visibility, shape functions and J0 of ``rows`` against every crack so far."""
+    sub, entries = _row_entries(model.indptr, rows)
+    hidden = hidden_support_entries(
+        sub, model.nodes[entries], model.X, surface.Xs[rows], surface.frame[rows], fracture.crack_a,
+        fracture.crack_b, 2.0 * model.support_h[rows],
+    )
+    fracture.hidden[entries] = hidden
+    status = _shape_functions(model, fracture, rows)
+    live = rows[status == ACTIVE]
+    reference_jacobians(model.indptr, model.nodes, model.phi, model.dphi, model.X, model.N, model.zeta,
+                        model.J0_inverse, live)
+
+
+def _rebuild_hourglass(model, fracture: ShellFracture, rows: np.ndarray) -> None:
+    """The hourglass rows ``rows`` against every crack and the free nodes."""
+    control = model.hourglass
+    sub, entries = _row_entries(control.indptr, rows)
+    row_of = np.repeat(rows, np.diff(sub))
+    pairs = np.stack([row_of, control.partners[entries]], axis=1)
+    hidden = hidden_node_pairs(pairs, model.X, model.N, fracture.crack_a, fracture.crack_b)
+    hidden |= fracture.free[pairs[:, 0]] | fracture.free[pairs[:, 1]]
+    fracture.hourglass_hidden[entries] = hidden
+    _hourglass_shape_functions(model, fracture, rows)
+
+
+def _hourglass_shape_functions(model, fracture: ShellFracture, rows: np.ndarray) -> None:
+    control = model.hourglass
+    sub, entries = _row_entries(control.indptr, rows)
+    xi = control.xi[entries].copy()
+    xi[fracture.hourglass_hidden[entries]] = HIDDEN_DISTANCE * control.h
+    mls = mls_shape_functions(sub, xi, np.full(rows.shape[0], control.h), 2)
+    control.psi[entries] = mls.phi
+    fracture.hourglass_off[rows] |= (mls.status != ACTIVE) | fracture.free[rows]
+    off = rows[fracture.hourglass_off[rows]]
+    control.k_t[off] = 0.0
+    control.k_n[off] = 0.0
+    control.k_d[off] = 0.0
+    reference_residuals(control, model.X, model.N, rows)
+
+
+def _stored_energy(state, rows: np.ndarray) -> np.ndarray:
+    """The elastic energy the stress points ``rows`` store: stress work less their dissipation (J)."""
+    return state.sp_energy[rows] - state.sp_dissipation[rows].sum(axis=1)
+
+
+def crack(body, time: float):
+    """Crack the stress points of ``body`` (:class:`sphfsi.shell.stepping.ShellBody`) that have failed
+    through their thickness at the forces just computed at ``time``, and rebuild the topology around
+    them (module docstring). The body's forces at t^n are recomputed on the new topology and its energy
+    terms updated. Returns None when nothing cracked, else the internal forces and moments (f, d x h)
+    of the old topology at t^n: the closing half of the step [t^{n-1}, t^n] was integrated with them
+    (:mod:`sphfsi.shell.stepping` closes it with them, and opens the next one with the new)."""
+    model, state, fracture = body.model, body.state, body.fracture
+    new = newly_cracked(fracture, state.sp_layers)
+    if new.shape[0] == 0:
+        return None
+    closing = (body.forces_now.force.copy(), body.forces_now.moment.copy())
+    surface = body.surface
+    directions = crack_directions(state.sp_F[new], surface.frame[new])
+    a, b = crack_segments(surface.Xs[new], directions, fracture.spacing)
+    fracture.cracked[new] = True
+    fracture.crack_sp = np.concatenate([fracture.crack_sp, new])
+    fracture.crack_a = np.ascontiguousarray(np.concatenate([fracture.crack_a, a]))
+    fracture.crack_b = np.ascontiguousarray(np.concatenate([fracture.crack_b, b]))
+    fracture.crack_time = np.concatenate([fracture.crack_time, np.full(new.shape[0], time)])
+    was_active = model.active.copy()
+
+    reach = 2.0 * float(model.support_h.max()) + 0.5 * CRACK_LENGTH_IN_SPACINGS * fracture.spacing
+    rows = np.union1d(_nearby(surface.Xs, surface.Xs[new], reach), new)
+    _rebuild_stress_points(model, fracture, rows, surface)
+    live = rows[model.active[rows]]
+    deformation_gradients(live, model.indptr, model.nodes, model.phi, model.dphi,
+                          positions_and_directors(state.x, state.d), model.J0_inverse, model.zeta, state.sp_F)
+    gone = rows[was_active[rows] & ~model.active[rows]]
+    released = _stored_energy(state, gone)
+    state.sp_dissipation[gone, layers.FRACTURE_RELEASE] += released
+    state.sp_stress[gone] = 0.0
+    model.transposed = node_supports(model.indptr, model.nodes, model.phi, model.dphi, model.n_nodes)
+    _relabel(model, fracture, body.ties)
+
+    forces = body.forces_now
+    forces.strain_energy -= math.fsum(released)
+    forces.fracture_energy += math.fsum(released)
+    if model.hourglass is not None:
+        # the rows near the new cracks, and every row that sees a node freed by them
+        near = _nearby(model.X, surface.Xs[new], reach)
+        freed_rows = np.flatnonzero(np.isin(model.hourglass.partners, np.flatnonzero(fracture.free)))
+        owners = np.searchsorted(model.hourglass.indptr, freed_rows, side="right") - 1
+        _rebuild_hourglass(model, fracture, np.union1d(near, owners))
+    _forces_on_new_topology(body, rows)
+    return closing
+
+
+def _forces_on_new_topology(body, rows: np.ndarray) -> None:
+    """The internal forces at t^n recomputed on the rebuilt topology from the stored stresses (the
+    rebuilt ``rows`` only; the others' resultants stand), so that the kick of this step and the stress
+    work of the next see the same shape functions: with the forces of the old topology the budget
+    would miss half a step of their difference."""
+    model, state, forces = body.model, body.state, body.forces_now
+    L = state.sp_layers
+    damage = L[:, :, layers.DELAYED_DAMAGE]
+    keep = np.where(damage >= body.fracture.critical_damage, 0.0, 1.0 - damage)
+    thinning = np.ascontiguousarray(L[:, :, layers.THICKNESS_STRETCH])
+    R = forces.resultants
+    stored_stress_resultants(
+        rows, model.indptr, model.nodes, model.phi, model.dphi, positions_and_directors(state.x, state.d),
+        model.J0_inverse, model.zeta, model.thickness_weight, model.weight, model.shear_weight, model.active,
+        state.sp_F, state.sp_stress, keep, thinning, R,
+    )
+    f, h = np.empty((model.n_nodes, 3)), np.empty((model.n_nodes, 3))
+    gather_nodal_forces(*model.transposed, R, f, h)
+    if model.hourglass is not None:
+        f_hg, h_hg, energy = hourglass_forces(model.hourglass, state.x, state.d)
+        f += f_hg
+        h += h_hg
+        body.fracture.hourglass_release += forces.hourglass_energy - energy
+        forces.hourglass_energy = energy
+    forces.force[:] = f
+    forces.h[:] = h
+    forces.moment[:] = np.cross(state.d, h)
+
+
+def restore(body) -> None:
+    """Recompute the topology of ``body`` from its checkpointed fracture state (hidden entries,
+    cracks, hourglass rows): every row that a rebuild changed, with the inputs the rebuild had."""
+    model, fracture = body.model, body.fracture
+    if fracture.n_cracks == 0:
+        return
+    ns = model.n_stress_points
+    rows_of = np.repeat(np.arange(ns), np.diff(model.indptr))
+    rows = np.union1d(np.unique(rows_of[fracture.hidden]), np.flatnonzero(fracture.cracked))
+    status = _shape_functions(model, fracture, rows)
+    reference_jacobians(model.indptr, model.nodes, model.phi, model.dphi, model.X, model.N, model.zeta,
+                        model.J0_inverse, rows[status == ACTIVE])
+    model.transposed = node_supports(model.indptr, model.nodes, model.phi, model.dphi, model.n_nodes)
+    _relabel(model, fracture, body.ties)
+    if model.hourglass is not None:
+        control = model.hourglass
+        off = fracture.hourglass_off.copy()
+        hg_rows = np.repeat(np.arange(model.n_nodes), np.diff(control.indptr))
+        changed = np.union1d(np.unique(hg_rows[fracture.hourglass_hidden]), np.flatnonzero(off))
+        _hourglass_shape_functions(model, fracture, changed)
+        fracture.hourglass_off = off
+
+
+SAVED = ("hidden", "cracked", "crack_sp", "crack_a", "crack_b", "crack_time", "hourglass_hidden", "hourglass_off")
+
+
+def save(fracture: ShellFracture, prefix: str) -> tuple[dict, dict]:
+    arrays = {f"{prefix}fracture.{k}": getattr(fracture, k) for k in SAVED}
+    return arrays, {f"{prefix}fracture.hourglass_release": fracture.hourglass_release}
+
+
+def load(fracture: ShellFracture, prefix: str, arrays: dict, scalars: dict) -> None:
+    for k in SAVED:
+        setattr(fracture, k, np.ascontiguousarray(arrays[f"{prefix}fracture.{k}"]))
+    fracture.hourglass_release = float(scalars[f"{prefix}fracture.hourglass_release"])
+    fracture._length = (-1, 0.0)
+
+
+def crack_length(fracture: ShellFracture) -> float:
+    """The length of the union of the crack segments (m; module docstring), cached per crack count."""
+    if fracture._length[0] == fracture.n_cracks:
+        return fracture._length[1]
+    length = 0.0
+    if fracture.n_cracks:
+        samples = max(2, int(math.ceil(CRACK_LENGTH_IN_SPACINGS * LENGTH_SAMPLES_PER_SPACING)) + 1)
+        t = np.linspace(0.0, 1.0, samples)
+        points = (fracture.crack_a[:, None, :] + t[None, :, None] * (fracture.crack_b - fracture.crack_a)[:, None, :])
+        points = points.reshape(-1, 3)
+        resolution = LENGTH_RESOLUTION_IN_SPACINGS * fracture.spacing
+        length = resolution * _thinned_count(points, resolution)
+    fracture._length = (fracture.n_cracks, length)
+    return length
+
+
+def _thinned_count(points: np.ndarray, radius: float) -> int:
+    """The number of points kept by a greedy pass (in order) that drops every point closer than
+    ``radius`` to one already kept."""
+    tree = cKDTree(points)
+    kept = np.zeros(points.shape[0], dtype=bool)
+    dropped = np.zeros(points.shape[0], dtype=bool)
+    for i in range(points.shape[0]):
+        if dropped[i]:
+            continue
+        kept[i] = True
+        dropped[tree.query_ball_point(points[i], radius * (1.0 - 1e-12))] = True
+    return int(kept.sum())
+
+
+def measures(body) -> dict:
+    """Crack and fragment measures of ``body`` (module docstring)."""
+    model, fracture = body.model, body.fracture
+    labels = fracture.labels
+    count = int(labels.max()) + 1
+    mass = np.bincount(labels, model.mass, minlength=count)
+    return {
+        "cracked": fracture.n_cracks,
+        "cracked_area": math.fsum(body.surface.weight[fracture.crack_sp]),
+        "crack_length": crack_length(fracture),
+        "fragments": count,
+        "free_nodes": int(np.count_nonzero(fracture.free)),
+        "largest_fragment_mass": float(mass.max()),
+    }
+
+
+def fragments(body, v: np.ndarray, largest: int = 20) -> list[dict]:
+    """The ``largest`` fragments by mass: nodes, mass (kg), centre of mass (m), velocity (m/s)."""
+    model, fracture = body.model, body.fracture
+    labels = fracture.labels
+    count = int(labels.max()) + 1
+    m = model.mass
+    mass = np.bincount(labels, m, minlength=count)
+    nodes = np.bincount(labels, minlength=count)
+    centre = np.stack([np.bincount(labels, m * body.state.x[:, c], minlength=count) for c in range(3)], 1)
+    momentum = np.stack([np.bincount(labels, m * v[:, c], minlength=count) for c in range(3)], 1)
+    order = np.argsort(-mass, kind="stable")[:largest]
+    return [{
+        "nodes": int(nodes[k]),
+        "mass": float(mass[k]),
+        "centre": [float(c) for c in centre[k] / mass[k]],
+        "velocity": [float(c) for c in momentum[k] / mass[k]],
+    } for k in order]
