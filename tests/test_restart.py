@@ -320,18 +320,21 @@ def test_plastic_shell_restart(tmp_path):
 
 
 def test_fracture_restart(tmp_path):
-    """The notched strip of tests/fracture/notched_strip.py pulled at 1 m/s, split at step 4045 of
-    4400: the first crack (step 4037) is in the checkpoint, the next ones (steps 4051 ... 4067) come
-    after the restart, which rebuilds the cut supports, the hourglass rows and the fragments from the
-    checkpointed cracks. Every output is bitwise the straight run's."""
+    """The notched strip of tests/fracture/notched_strip.py pulled at 1 m/s for 4400 steps, split at the
+    first history row that shows a crack (near step 4050): that crack is in the checkpoint, the next
+    ones come after the restart, which rebuilds the cut supports, the hourglass rows and the fragments
+    from the checkpointed cracks. Every output is bitwise the straight run's."""
     sys.path.insert(0, str(Path(__file__).resolve().parent / "fracture"))
     import notched_strip
 
     case = notched_strip.write_case(tmp_path / "case", "1 m/s", "1 ms", "1 us")
-    outputs = split_run(tmp_path, case, [], steps=4400, split=4045)
-    assert_same_outputs(*outputs)
-    _, split_out, whole, _ = outputs
-    history = read_history(split_out / "history.csv")
-    before = history["strip_cracked"][history["step"] <= 4045]
-    assert 0 < before.max() < history["strip_cracked"][-1]
-    assert whole["fracture"]["strip"]["cracked"] == history["strip_cracked"][-1]
+    straight, split_out = tmp_path / "straight", tmp_path / "split"
+    whole = run_case(load_case(case, ["time.max_steps=4400"]), straight, quiet=True)
+    history = read_history(straight / "history.csv")
+    cracked = history["strip_cracked"]
+    split = int(history["step"][np.argmax(cracked > 0)])
+    assert 0 < cracked[history["step"] == split][0] < cracked[-1]
+    run_case(load_case(case, [f"time.max_steps={split}"]), split_out, quiet=True)
+    second = run_case(load_case(case, ["time.max_steps=4400"]), split_out, restart=True, quiet=True)
+    assert_same_outputs(straight, split_out, whole, second)
+    assert whole["fracture"]["strip"]["cracked"] == cracked[-1]

@@ -23,8 +23,8 @@ def width(x):
     return WIDTH * (1.0 - NOTCH_DEPTH * np.exp(-(((x - 0.5 * LENGTH) / NOTCH_LENGTH) ** 2)))
 
 
-def write_mesh(path: Path) -> None:
-    nx, ny = CELLS
+def write_mesh(path: Path, cells=CELLS) -> None:
+    nx, ny = cells
     X, Y = np.meshgrid(np.linspace(0.0, LENGTH, nx + 1), np.linspace(-0.5, 0.5, ny + 1), indexing="ij")
     Y = Y * width(X)
     points = np.stack([X.ravel(), Y.ravel(), np.zeros(X.size)], axis=1)
@@ -34,8 +34,10 @@ def write_mesh(path: Path) -> None:
     meshio.write(path, meshio.Mesh(points, [("triangle", triangles)]))
 
 
-def case_text(velocity: str, end: str, history_every: str = "0.02 ms") -> str:
+def case_text(velocity: str, end: str, history_every: str = "0.02 ms", cells=CELLS, delay: str | None = None,
+              hardening: float = HARDENING, threshold: float = EPS_S) -> str:
     band = 1.5 * LENGTH / CELLS[0]
+    delayed = f', delay_time = "{delay}"' if delay else ""
     return f"""
 [case]
 description = "notched steel strip pulled to fracture"
@@ -51,7 +53,7 @@ gravity = [0, 0, 0]
 name = "strip"
 thickness = "{THICKNESS} m"
 geometry = {{ kind = "mesh", file = "strip.obj" }}
-material = {{ young = "{YOUNG} Pa", poisson = {POISSON}, density = "7850 kg/m^3", plasticity = {{ law = "linear", yield_stress = "{SIGMA_0} Pa", hardening_modulus = "{HARDENING} Pa" }}, damage = {{ threshold_strain = {EPS_S}, rupture_strain = {EPS_C}, critical_damage = {D_C} }} }}
+material = {{ young = "{YOUNG} Pa", poisson = {POISSON}, density = "7850 kg/m^3", plasticity = {{ law = "linear", yield_stress = "{SIGMA_0} Pa", hardening_modulus = "{hardening} Pa" }}, damage = {{ threshold_strain = {threshold}, rupture_strain = {EPS_C}, critical_damage = {D_C}{delayed} }} }}
 
 [[shells.supports]]
 kind = "velocity"
@@ -81,9 +83,13 @@ history_every = "{history_every}"
 """
 
 
-def write_case(folder: Path, velocity: str, end: str, history_every: str = "0.02 ms") -> Path:
+def write_case(folder: Path, velocity: str, end: str, history_every: str = "0.02 ms", cells=CELLS,
+               delay: str | None = None, hardening: float = HARDENING, threshold: float = EPS_S) -> Path:
+    """The case file (and its mesh) in ``folder``; ``cells`` (nx, ny), ``delay`` the delayed damage's
+    tau_c (None: the local model), ``hardening`` H and ``threshold`` eps_s in place of the defaults. The
+    end bands stay 1.5 coarse cells wide whatever the cells."""
     folder.mkdir(parents=True, exist_ok=True)
-    write_mesh(folder / "strip.obj")
+    write_mesh(folder / "strip.obj", cells)
     path = folder / "strip.toml"
-    path.write_text(case_text(velocity, end, history_every))
+    path.write_text(case_text(velocity, end, history_every, cells, delay, hardening, threshold))
     return path

@@ -167,3 +167,70 @@ def test_return_mapping_properties(s11, s22, s12, p, which, angle):
     assert dq == pytest.approx(dp, rel=1e-9)
     scale = max(abs(r11), abs(r22), abs(r12))
     assert np.allclose((q11, q22, q12), rotate(r11, r22, r12), rtol=1e-9, atol=1e-9 * scale)
+
+
+def rusinek_klepaczko_es_steel():
+    """The law and the parameters of ES mild steel, reference.json case 6 (Rusinek, Zaera & Klepaczko
+    2007, Table 3)."""
+    k = reference_case("6")["setups"]["rusinek_klepaczko_model_ES_steel"]["parameters"]
+    law = hardening_parameters(
+        "rusinek_klepaczko", B0=k["B0_MPa"] * 1e6, nu=k["nu_temp_sensitivity"], n0=k["n0"], D2=k["D2"], eps0=k["eps0"],
+        p_dot_min=k["eps_dot_min_per_s"], p_dot_max=k["eps_dot_max_per_s"], sigma0_star=k["sigma0_star_MPa"] * 1e6,
+        m_star=k["m_star"], D1=k["D1"], theta_star=k["theta_star"], T_m=k["Tm_K"])
+    return law, k
+
+
+def test_rusinek_klepaczko_flow_stress_of_es_steel():
+    """At T0 = 300 K (theta = 0.1875, E(T)/E0 = 1 - theta exp(0.59 (1 - 1/theta)) = 0.98546):
+
+    * quasi-statically (p_dot_min) n = n0, sigma* = 0 (1 - D1 theta log 1e12 < 0) and
+      B = 591.6 MPa (theta log 1e12)^-0.2 = 503.0 MPa: at p = 0.1, sigma_y = 269.6 MPa;
+    * at 1000 1/s, B = 591.6 (theta log 1e4)^-0.2 = 591.6 * 0.75^-0.2 = 626.6 MPa, n = 0.285 (1 - 0.19
+      theta log 1e8) = 0.2038, sigma* = 406.3 (1 - 0.48 theta log 1e4)^2.8 = 406.3 * 0.64^2.8 = 116.5 MPa:
+      sigma_y = 0.98546 (626.6 * 0.118^0.2038 + 116.5) = 514.3 MPa, 1.91 times the quasi-static value
+      (the strong rate sensitivity of mild steel);
+    * hotter is softer, and below p_dot_min the quasi-static floor holds."""
+    law, k = rusinek_klepaczko_es_steel()
+    theta = 300.0 / 1600.0
+    modulus = 1.0 - theta * math.exp(0.59 * (1.0 - 1.0 / theta))
+    assert modulus == pytest.approx(0.98546, abs=1e-5)
+    slow, _, _ = flow_stress(law[0], law[1], 0.1, 1e-5, 300.0)
+    b = 591.6e6 * (theta * 12.0) ** -0.2
+    assert slow == pytest.approx(modulus * b * 0.118**0.285, rel=1e-12)
+    assert slow == pytest.approx(269.6e6, rel=5e-4)
+    fast, _, _ = flow_stress(law[0], law[1], 0.1, 1000.0, 300.0)
+    n = 0.285 * (1.0 - 0.19 * theta * 8.0)
+    expected = modulus * (591.6e6 * (theta * 4.0) ** -0.2 * 0.118**n + 406.3e6 * (1.0 - 0.48 * theta * 4.0) ** 2.8)
+    assert fast == pytest.approx(expected, rel=1e-12)
+    assert fast == pytest.approx(514.3e6, rel=5e-4)
+    assert flow_stress(law[0], law[1], 0.1, 1000.0, 600.0)[0] < fast
+    assert flow_stress(law[0], law[1], 0.1, 1e-9, 300.0)[0] == slow
+
+
+@settings(max_examples=40, deadline=None)
+@given(p=st.floats(0.0, 1.0), log_rate=st.floats(-4.0, 5.5), temperature=st.floats(250.0, 1200.0))
+def test_rusinek_klepaczko_slopes_are_the_derivatives(p, log_rate, temperature):
+    """d sigma_y / dp and d sigma_y / dp_dot against central differences (within the rate range)."""
+    law, _ = rusinek_klepaczko_es_steel()
+    rate = 10.0**log_rate
+    value, slope, rate_slope = flow_stress(law[0], law[1], p, rate, temperature)
+    h = 1e-6
+    plus, minus = (flow_stress(law[0], law[1], p + s * h, rate, temperature)[0] for s in (1, -1))
+    assert slope == pytest.approx((plus - minus) / (2 * h), rel=1e-5, abs=1e-3 * value)
+    r = 1e-6 * rate
+    plus, minus = (flow_stress(law[0], law[1], p, rate + s * r, temperature)[0] for s in (1, -1))
+    assert rate_slope * rate == pytest.approx((plus - minus) / (2 * r) * rate, rel=1e-4, abs=1e-6 * value)
+
+
+def test_rusinek_klepaczko_return_takes_its_own_rate():
+    """Pulled at 1000 1/s, each step's flow stress is that of its own plastic rate Delta p / dt."""
+    law, _ = rusinek_klepaczko_es_steel()
+    dt = 1e-6
+    stress, p = np.zeros(3), 0.0
+    for _ in range(100):
+        before = p
+        stress, p, sigma_y = step(stress, p, (1e-3, -0.5e-3, 0.0), dt, law, 300.0)
+    rate = (p - before) / dt
+    expected, _, _ = flow_stress(law[0], law[1], p, rate, 300.0)
+    assert von_mises_plane_stress(*stress) == pytest.approx(expected, rel=1e-10)
+    assert rate > 500.0

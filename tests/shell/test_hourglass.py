@@ -89,3 +89,41 @@ def test_the_default_step_stays_stable_with_the_control():
     """dt omega_max < 2 for the central-difference scheme, with the default coefficient."""
     _, model = plate(12, 0.01, 0.05)
     assert stable_time_step(model) * highest_frequency(model, iterations=60) < 1.6
+
+
+def rotation(axis, angle):
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+@settings(max_examples=10, deadline=None)
+@given(axis=st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda a: np.linalg.norm(a) > 0.1),
+       angle=st.floats(0.1, 3.1), seed=st.integers(0, 2**31 - 1))
+def test_the_control_is_objective_on_a_curved_shell(axis, angle, seed):
+    """On a cylindrical panel (R = 0.1 m, 16 x 8 cells), where the reference residuals are not zero:
+    no energy and no force in the reference configuration nor after any rigid motion of it (a tumbling
+    fragment), and for a deformed configuration the energy is unchanged and the forces turn with a
+    rigid motion, to round-off."""
+    from sphfsi.shell.geometry import cylindrical_panel
+
+    surface = cylindrical_panel(0.1, 0.08, 1.2, 16, 8, 0.002)
+    model = model_from_surface(surface, young=YOUNG, poisson=POISSON, density=DENSITY, hourglass=0.05)
+    control = model.hourglass
+    assert np.abs(control.rho0).max() > 1e-9  # curved: the reconstruction is not exact
+    Q, shift = rotation(axis, angle), np.array([0.3, -0.2, 0.1])
+    X, N = model.X, model.N
+    rng = np.random.default_rng(seed)
+    x = X + 2e-4 * rng.standard_normal(X.shape)
+    d = N + 2e-3 * rng.standard_normal(N.shape)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    f, h, energy = hourglass_forces(control, x, d)
+    scale = control.k_t.max() * surface.spacing
+    for xr, dr in ((X, N), (X @ Q.T + shift, N @ Q.T)):
+        f0, h0, e0 = hourglass_forces(control, xr, dr)
+        assert abs(e0) < 1e-12 * energy
+        assert np.abs(f0).max() < 1e-9 * scale
+    f_r, h_r, energy_r = hourglass_forces(control, x @ Q.T + shift, d @ Q.T)
+    assert energy_r == pytest.approx(energy, rel=1e-10)
+    assert np.allclose(f_r, f @ Q.T, atol=1e-9 * np.abs(f).max())
+    assert np.allclose(h_r, h @ Q.T, atol=1e-9 * np.abs(h).max())

@@ -151,13 +151,16 @@ class Plasticity(Section):
     * ``power``: ``yield_stress``, ``coefficient`` K, ``exponent`` n: sigma_y = sigma_0 + K p^n;
     * ``tabulated``: ``strain`` (from 0, increasing) and ``stress``: piecewise linear, constant beyond;
     * ``johnson_cook``: ``A``, ``B``, ``n``, ``C``, ``reference_rate``, ``m``, ``room_temperature``,
-      ``melting_temperature``: (A + B p^n)(1 + C ln max(p_dot / reference_rate, 1))(1 - T*^m).
+      ``melting_temperature``: (A + B p^n)(1 + C ln max(p_dot / reference_rate, 1))(1 - T*^m);
+    * ``rusinek_klepaczko``: ``B0``, ``temperature_sensitivity`` (nu), ``n0``, ``D2``, ``eps0``,
+      ``minimum_rate``, ``maximum_rate``, ``sigma0_star``, ``m_star``, ``D1``, ``theta_star``,
+      ``melting_temperature``: the mild-steel law of Rusinek & Klepaczko (:mod:`sphfsi.materials.hardening`).
 
     With ``heat_capacity`` (J/(kg K)) the plastic work heats the layer adiabatically, a share
     ``taylor_quinney`` of it (default 0.9), from ``initial_temperature`` (default the room temperature
-    of Johnson-Cook, else 293.15 K); the temperature only softens a Johnson-Cook material."""
+    of Johnson-Cook, else 293.15 K); the temperature softens Johnson-Cook and Rusinek-Klepaczko materials."""
 
-    law: Literal["linear", "power", "tabulated", "johnson_cook"]
+    law: Literal["linear", "power", "tabulated", "johnson_cook", "rusinek_klepaczko"]
     yield_stress: PositiveStress | None = None
     hardening_modulus: Stress | None = None
     coefficient: Stress | None = None
@@ -172,6 +175,17 @@ class Plasticity(Section):
     m: Annotated[float, quantity("[]"), Field(gt=0)] | None = None
     room_temperature: Temperature | None = None
     melting_temperature: Temperature | None = None
+    B0: PositiveStress | None = None
+    temperature_sensitivity: Annotated[float, quantity("[]"), Field(ge=0)] | None = None
+    n0: Annotated[float, quantity("[]"), Field(ge=0, le=1)] | None = None
+    D2: Annotated[float, quantity("[]"), Field(ge=0)] | None = None
+    eps0: Annotated[float, quantity("[]"), Field(gt=0)] | None = None
+    minimum_rate: PositiveRate | None = None
+    maximum_rate: PositiveRate | None = None
+    sigma0_star: Stress | None = None
+    m_star: Annotated[float, quantity("[]"), Field(gt=0)] | None = None
+    D1: Annotated[float, quantity("[]"), Field(ge=0)] | None = None
+    theta_star: Annotated[float, quantity("[]"), Field(ge=0)] | None = None
     heat_capacity: HeatCapacity | None = None
     taylor_quinney: Annotated[float, quantity("[]"), Field(ge=0, le=1)] = 0.9
     initial_temperature: Temperature | None = None
@@ -182,6 +196,8 @@ PLASTICITY_FIELDS = {
     "power": ("yield_stress", "coefficient", "exponent"),
     "tabulated": ("strain", "stress"),
     "johnson_cook": ("A", "B", "n", "C", "reference_rate", "m", "room_temperature", "melting_temperature"),
+    "rusinek_klepaczko": ("B0", "temperature_sensitivity", "n0", "D2", "eps0", "minimum_rate", "maximum_rate",
+                          "sigma0_star", "m_star", "D1", "theta_star", "melting_temperature"),
 }
 
 
@@ -408,6 +424,8 @@ def _check_plasticity(key: str, plasticity: Plasticity, constitutive: str) -> No
     if plasticity.law == "johnson_cook":
         if plasticity.melting_temperature <= plasticity.room_temperature:
             raise CaseError(f"{key}.melting_temperature", "must be above room_temperature")
+    if plasticity.law == "rusinek_klepaczko" and plasticity.maximum_rate <= plasticity.minimum_rate:
+        raise CaseError(f"{key}.maximum_rate", f"must be above minimum_rate ({plasticity.minimum_rate} 1/s)")
     if plasticity.initial_temperature is None:
         plasticity.initial_temperature = plasticity.room_temperature or 293.15
 

@@ -228,6 +228,7 @@ def _hourglass_shape_functions(model, fracture: ShellFracture, rows: np.ndarray)
     xi[fracture.hourglass_hidden[entries]] = HIDDEN_DISTANCE * control.h
     mls = mls_shape_functions(sub, xi, np.full(rows.shape[0], control.h), 2)
     control.psi[entries] = mls.phi
+    control.dpsi[entries] = mls.dphi
     fracture.hourglass_off[rows] |= (mls.status != ACTIVE) | fracture.free[rows]
     off = rows[fracture.hourglass_off[rows]]
     control.k_t[off] = 0.0

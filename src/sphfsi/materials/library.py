@@ -1,7 +1,7 @@
 """Named materials for case files: ``material = { library = "AISI-4340" }`` (keys given beside it win).
 
-Each entry gives the elastic constants, the density, a Johnson-Cook flow stress (with the heat capacity
-for adiabatic heating) and, where a Johnson-Cook fracture locus is published, a Lemaitre damage whose
+Each entry gives the elastic constants, the density, a Johnson-Cook (or Rusinek-Klepaczko) flow stress
+(with the heat capacity for adiabatic heating) and, where a Johnson-Cook fracture locus is published, a Lemaitre damage whose
 rupture strain is calibrated on it (below). Values in SI; the flow-stress sets are those of
 ``shared/data/reference.json`` (cases 9 and 10), whose sources each entry names.
 
@@ -75,6 +75,18 @@ LIBRARY = {
         source="Johnson & Cook 1983, Table 1 (flow; reference.json case 10, the stand-in for AISI 1018 and ES "
                "steel); E and nu typical of steel (method.md 6.1), room temperature 293 K assumed; no fracture "
                "locus: give material.damage",
+    ),
+    "ES-mild-steel-RK": dict(
+        young=212 * GPA, poisson=0.33, density=7800.0,
+        plasticity=dict(law="rusinek_klepaczko", B0=591.6 * MPA, temperature_sensitivity=0.2, n0=0.285, D2=0.19,
+                        eps0=0.018, minimum_rate=1e-5, maximum_rate=1e7, sigma0_star=406.3 * MPA, m_star=2.8,
+                        D1=0.48, theta_star=0.59, melting_temperature=1600.0, heat_capacity=470.0,
+                        taylor_quinney=0.9, initial_temperature=300.0),
+        damage=None,
+        source="Rusinek, Zaera & Klepaczko 2007 (IJSS 44, 5611), Table 3, as implemented in thelfer/tfel "
+               "RusinekKlepaczko_ssrt.mfront (reference.json case 6; exponent of sigma* taken as m* = 2.8, "
+               "the form reference.json gives); the ES steel of Rusinek et al. 2009; no fracture locus: give "
+               "material.damage",
     ),
     "ES-mild-steel-JC": dict(
         young=212 * GPA, poisson=0.33, density=7800.0,

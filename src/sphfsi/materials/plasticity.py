@@ -155,6 +155,11 @@ def plastic_material(spec, damage_spec=None) -> PlasticMaterial:
         law = hardening_parameters("power", sigma_0=spec.yield_stress, K=spec.coefficient, n=spec.exponent)
     elif spec.law == "tabulated":
         law = hardening_parameters("tabulated", strain=spec.strain, stress=spec.stress)
+    elif spec.law == "rusinek_klepaczko":
+        law = hardening_parameters(
+            "rusinek_klepaczko", B0=spec.B0, nu=spec.temperature_sensitivity, n0=spec.n0, D2=spec.D2, eps0=spec.eps0,
+            p_dot_min=spec.minimum_rate, p_dot_max=spec.maximum_rate, sigma0_star=spec.sigma0_star,
+            m_star=spec.m_star, D1=spec.D1, theta_star=spec.theta_star, T_m=spec.melting_temperature)
     else:
         law = hardening_parameters("johnson_cook", A=spec.A, B=spec.B, n=spec.n, C=spec.C, p_dot_0=spec.reference_rate,
                                    m=spec.m, T_r=spec.room_temperature, T_m=spec.melting_temperature)
