@@ -263,20 +263,24 @@ def normal_rotations(normals: np.ndarray, target: np.ndarray) -> np.ndarray:
     return rotations
 
 
+def tangent_coordinates(surface, node: int, others: np.ndarray) -> np.ndarray:
+    """(K, 2) coordinates of the nodes ``others`` in the reference tangent plane at ``node`` (m)."""
+    normal = surface.N[node]
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    t1 = np.cross(normal, helper)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(normal, t1)
+    return (surface.X[others] - surface.X[node]) @ np.column_stack([t1, t2])
+
+
 def interpolant_at_node(surface, node: int, h: float, order: int) -> tuple[np.ndarray, np.ndarray]:
     """(nodes, phi): the MLS shape functions of ``surface`` (support h, m; ``order`` 1 or 2) at ``node``,
     over the nodes of its patch, in the coordinates of the tangent plane there (as the stress points'
     shape functions are, section 5.2 of method.md)."""
     from .mls import mls_at_point
 
-    normal = surface.N[node]
-    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    t1 = np.cross(normal, helper)
-    t1 /= np.linalg.norm(t1)
-    t2 = np.cross(normal, t1)
     offset = surface.X - surface.X[node]
     same = np.flatnonzero((surface.patch == surface.patch[node]) & (np.linalg.norm(offset, axis=1) < 2.0 * h))
-    local = offset[same] @ np.column_stack([t1, t2])
-    phi, _ = mls_at_point(local, np.zeros(2), h, order)
+    phi, _ = mls_at_point(tangent_coordinates(surface, node, same), np.zeros(2), h, order)
     keep = phi != 0.0
     return same[keep], phi[keep]

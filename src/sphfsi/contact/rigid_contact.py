@@ -47,7 +47,9 @@ from ..rigid.shapes import MESH, signed_distance
 from .pgs import impulse_work, projected_gauss_seidel_rigid, tightest_first, warm_start
 from .surface_points import (
     entries,
+    follow_cracks,
     interpolate,
+    rows_to_follow,
     surface_interpolation,
     surface_positions,
 )
@@ -102,6 +104,8 @@ class RigidContact:
         (None: none), its particles' pinball radius ``sphere_radius`` (m)."""
         self.rigids = list(rigids)
         self.shells = list(shells)
+        self.shape_functions = list(shape_functions)
+        self.cracks_followed = [0] * len(self.shells)  # per shell, the cracks its surface points know of
         self.fluid = fluid
         self.sphere_radius = sphere_radius
         self.offsets = np.cumsum([0] + [s.n_nodes for s in self.shells])
@@ -152,7 +156,19 @@ class RigidContact:
         """sum_J phi_J values_J at every surface point ((N, 3) nodal values in, (N, 3) out)."""
         return interpolate(self.indptr, self.nodes, self.phi, values)
 
+    def _follow_cracks(self) -> None:
+        """Cut the surface points' interpolation across the cracks made since the last step."""
+        for k, shell in enumerate(self.shells):
+            fracture = shell.fracture
+            if fracture is None or fracture.n_cracks == self.cracks_followed[k]:
+                continue
+            h, order = self.shape_functions[k]
+            rows = rows_to_follow(self.indptr, self.nodes, int(self.offsets[k]), shell, self.cracks_followed[k], h)
+            follow_cracks(self.indptr, self.nodes, self.phi, int(self.offsets[k]), shell, h, order, rows)
+            self.cracks_followed[k] = fracture.n_cracks
+
     def solve(self, clock, dt: float) -> None:
+        self._follow_cracks()
         x_nodes = np.concatenate([s.state.x for s in self.shells]) if self.shells else np.zeros((0, 3))
         v_nodes = np.concatenate([s.state.v for s in self.shells]) if self.shells else np.zeros((0, 3))
         near = self._particle_candidates()

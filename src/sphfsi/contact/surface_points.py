@@ -15,7 +15,9 @@ positions themselves lies inside a convex surface by O(Delta^2 / R)).
 
 The interpolation is a CSR matrix over the nodes of all shells (``indptr``, ``nodes``, ``phi``; row I
 the surface point of node I) built once from the reference surface: on a deforming shell the shape
-functions of the total Lagrangian formulation stay those of the reference.
+functions of the total Lagrangian formulation stay those of the reference. A crack changes them
+(:func:`follow_cracks`): a row no longer sees the nodes across a crack, nor the nodes set free, and a
+free node is its own surface point.
 """
 
 from __future__ import annotations
@@ -60,3 +62,50 @@ def interpolate(indptr, nodes, phi, values):
             for c in range(values.shape[1]):
                 out[i, c] += phi[e] * values[nodes[e], c]
     return out
+
+
+# a hidden node's coordinates are moved this many supports h away: outside the MLS support (2 h)
+HIDDEN_DISTANCE = 4.0
+
+
+def rows_to_follow(indptr, nodes, offset: int, body, first_crack: int, h: float) -> np.ndarray:
+    """The nodes of the shell ``body`` (local ids) whose interpolation rows the cracks from
+    ``first_crack`` on may change: within 2 h plus half a crack of one of them, or with a free node in
+    their row (``offset``: the shell's first row in the CSR)."""
+    from scipy.spatial import cKDTree
+
+    from ..fracture.visibility import CRACK_LENGTH_IN_SPACINGS
+
+    fracture = body.fracture
+    centres = 0.5 * (fracture.crack_a[first_crack:] + fracture.crack_b[first_crack:])
+    reach = 2.0 * h + 0.5 * CRACK_LENGTH_IN_SPACINGS * fracture.spacing
+    found = cKDTree(body.surface.X).query_ball_point(centres, reach)
+    near = np.concatenate([np.asarray(f, dtype=np.int64) for f in found] + [np.zeros(0, np.int64)])
+    start, stop = indptr[offset], indptr[offset + body.n_nodes]
+    local = nodes[start:stop] - offset
+    row_of = np.repeat(np.arange(body.n_nodes), np.diff(indptr[offset:offset + body.n_nodes + 1]))
+    seeing_free = row_of[fracture.free[local]]
+    return np.union1d(near, seeing_free)
+
+
+def follow_cracks(indptr, nodes, phi, offset: int, body, h: float, order: int, rows: np.ndarray) -> None:
+    """Recompute, in place, the interpolation rows of the nodes ``rows`` of the shell ``body`` (local
+    ids; ``offset`` its first row) with every pair across its cracks and every free node hidden (a free
+    node is its own surface point). A row depends only on the cracks and free nodes near it, so a run
+    that follows the cracks step by step and one that follows them all at once (a restart) agree."""
+    from ..fracture.visibility import hidden_node_pairs
+    from ..mls import mls_at_point
+    from ..probes import tangent_coordinates
+
+    surface, fracture = body.surface, body.fracture
+    for i in rows:
+        e = slice(indptr[offset + i], indptr[offset + i + 1])
+        row = nodes[e] - offset
+        if fracture.free[i]:
+            phi[e] = (row == i).astype(float)
+            continue
+        pairs = np.stack([np.full(row.size, i, dtype=np.int64), row], axis=1)
+        hidden = hidden_node_pairs(pairs, surface.X, surface.N, fracture.crack_a, fracture.crack_b) | fracture.free[row]
+        local = tangent_coordinates(surface, i, row)
+        local[hidden] = (HIDDEN_DISTANCE * h, 0.0)
+        phi[e] = mls_at_point(local, np.zeros(2), h, order)[0]

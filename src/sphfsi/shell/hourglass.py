@@ -39,8 +39,9 @@ two gathers: one over each node's reconstruction (r, q, a and the gradients of E
 transposed operator. The energy is reported as the hourglass energy of the budget. A fracture removes
 the pairs across a crack (:mod:`sphfsi.fracture.topology`) and recomputes the rows.
 
-Strong curvature (k dx ~ 0.2, the full-circle roll-up on 24 cells) is stiffened: the roll-up's tip rise
-moves by +1.6 % of its value at beta = 0.05 and +3.3 % at beta = 0.5; hence the small default.
+Strong curvature (k dx ~ 0.2, the full-circle roll-up on 24 cells) is stiffened a little: at three
+quarters of the closing moment the roll-up's tip rise moves by +0.44 % at beta = 0.05 and +2.0 % at
+beta = 0.5 (the tip's other displacements less); hence the small default.
 """
 
 from __future__ import annotations
