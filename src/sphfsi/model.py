@@ -15,6 +15,7 @@ import numpy as np
 from .contact.completion import ShellCompletion
 from .contact.fluid_shell import FluidShellContact
 from .contact.fluid_wall import FluidWallContact
+from .contact.fragments import FragmentContact
 from .contact.rigid_contact import RigidContact
 from .contact.screen import ShellScreen
 from .fluid.stepping import FluidBody, FluidParameters, FluidState
@@ -155,6 +156,8 @@ def build_model(case) -> Model:
     if rigids:
         has_fluid = fluid_body is not None and bool(np.any(particles.kind == FLUID))
         contact.append(RigidContact(rigids, shells, shape_functions, fluid_body if has_fluid else None, 0.5 * dx))
+    if any(shell.fracture is not None for shell in shells):
+        contact.append(FragmentContact(shells))
     if (fluid is not None and fluid.wall_contact and fluid_body is not None and np.any(particles.kind == FLUID)
             and np.any(particles.kind == WALL)):
         contact.append(FluidWallContact(fluid_body, dx))
