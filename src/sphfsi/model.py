@@ -339,7 +339,7 @@ def shell_info(model: Model) -> dict[str, dict]:
             "stable_dt": stable_time_step(m),
             "rotary_inertia_scaling": rotary_inertia_scaling(m.spacing, m.thickness, m.poisson, m.kappa),
             "thickness_points": int(m.zeta.shape[0]),
-            "material": _material_kind(m),
+            "material": _material_kind(m) + (" + fracture" if body.fracture is not None else ""),
             **_bending_resolution(body),
         }
     return info

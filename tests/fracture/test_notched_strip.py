@@ -89,6 +89,7 @@ def test_the_crack_runs_across_the_notch(broken):
     narrowest = strip.width(0.5 * strip.LENGTH)
     length = summary["fracture"]["strip"]["crack_length"]
     assert narrowest <= length <= narrowest + math.sqrt(2.0) * spacing
+    assert summary["shells"]["strip"]["material"] == "J2 plasticity (linear) + Lemaitre damage + fracture"
     assert np.all(fracture.status[fracture.crack_sp] == ELIMINATED)
     assert not np.any(body.model.active[fracture.crack_sp])
 

@@ -21,6 +21,11 @@ has reached D_c, :mod:`sphfsi.shell.layers`). At the step where that happens:
    a node that no stress point sees any more, is hidden, and a row that cannot be rebuilt loses its
    control. The hourglass energy that a rebuild takes away is booked as fracture release too.
 
+The release of a point that flowed far carries the integration's own mismatch between the stress
+work (trapezoidal) and the plastic work (at the end of each step), second order in the step but summed
+over its whole plastic history: it can be slightly negative (measured -0.4 % of the plastic work on a
+notched strip at its finest resolution); the budget closes with it.
+
 Nothing changes the node masses or inertias. A node that no active stress point sees is a **free
 node**: no internal force acts on it, and it keeps its mass and momentum (and its pinball). The
 **fragments** are the connected components of the graph of nodes and active stress points (an edge
