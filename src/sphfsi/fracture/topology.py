@@ -52,15 +52,14 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
+from numba import njit
 from scipy.spatial import cKDTree
 
 from ..mls import ACTIVE, ELIMINATED, INACTIVE, mls_shape_functions
 from ..shell import layers
 from ..shell.corotational import deformation_gradients, stored_stress_resultants
 from ..shell.hourglass import hourglass_forces, reference_residuals
-from ..shell.internal_forces import gather_nodal_forces, node_supports, positions_and_directors, reference_jacobians
+from ..shell.internal_forces import gather_nodal_forces, positions_and_directors, reference_jacobians, transpose_supports
 from .visibility import CRACK_LENGTH_IN_SPACINGS, crack_direction_local, crack_segments, hidden_node_pairs, hidden_support_entries
 
 # a hidden entry's local coordinates are moved to this many supports h from the stress point, outside
@@ -88,6 +87,11 @@ class ShellFracture:
     hourglass_hidden: np.ndarray  # (nnz_hg,) bool
     hourglass_off: np.ndarray  # (Nn,) bool: rows whose control was removed
     hourglass_release: float = 0.0  # J
+    # constant: each support entry's stress point, whether it lies inside its support, and its row in
+    # the transposed weights (model.transposed[2]), which a rebuild updates in place
+    entry_row: np.ndarray | None = None
+    entry_inside: np.ndarray | None = None
+    transposed_position: np.ndarray | None = None
     # derived from the above (recomputed on restart)
     status: np.ndarray | None = None  # (Ns,) int8 MLS status, ELIMINATED where cracked
     labels: np.ndarray | None = None  # (Nn,) fragment of each node, numbered by first node
@@ -113,6 +117,12 @@ def make_fracture(model, spacing: float, ties=None) -> ShellFracture:
         hourglass_off=np.zeros(nn, dtype=bool),
     )
     fracture.status = np.where(model.active, ACTIVE, ELIMINATED).astype(np.int8)
+    fracture.entry_row = np.repeat(np.arange(ns), np.diff(model.indptr))
+    fracture.entry_inside = (np.hypot(model.support_xi[:, 0], model.support_xi[:, 1])
+                             < 2.0 * model.support_h[fracture.entry_row])
+    _, node_entries, _ = transpose_supports(model.indptr, model.nodes, nn)
+    fracture.transposed_position = np.empty_like(node_entries)
+    fracture.transposed_position[node_entries] = np.arange(node_entries.shape[0])
     _relabel(model, fracture, ties)
     return fracture
 
@@ -170,28 +180,61 @@ def _shape_functions(model, fracture: ShellFracture, rows: np.ndarray) -> np.nda
 
 def _visible_entries(model, fracture: ShellFracture) -> np.ndarray:
     """Mask over the support entries: not hidden, in an active stress point, inside the support."""
-    rows = np.repeat(np.arange(model.n_stress_points), np.diff(model.indptr))
-    inside = np.hypot(model.support_xi[:, 0], model.support_xi[:, 1]) < 2.0 * model.support_h[rows]
-    return ~fracture.hidden & model.active[rows] & inside
+    return ~fracture.hidden & model.active[fracture.entry_row] & fracture.entry_inside
 
 
 def _relabel(model, fracture: ShellFracture, ties) -> None:
     """Free nodes and fragment labels from the visible entries (and the ties)."""
-    nn, ns = model.n_nodes, model.n_stress_points
+    nn = model.n_nodes
     visible = _visible_entries(model, fracture)
-    rows = np.repeat(np.arange(ns), np.diff(model.indptr))[visible]
-    cols = model.nodes[visible]
-    fracture.free = np.bincount(cols, minlength=nn) == 0
-    a = np.concatenate([cols, np.zeros(0, dtype=np.int64) if ties is None else ties[:, 0]])
-    b = np.concatenate([nn + rows, np.zeros(0, dtype=np.int64) if ties is None else ties[:, 1]])
-    graph = coo_matrix((np.ones(a.shape[0]), (a, b)), shape=(nn + ns, nn + ns))
-    _, labels = connected_components(graph, directed=False)
-    node_labels = labels[:nn]
-    _, first, inverse = np.unique(node_labels, return_index=True, return_inverse=True)
-    # fragments numbered in the order of their first node
-    rank = np.empty(first.shape[0], dtype=np.int64)
-    rank[np.argsort(first, kind="stable")] = np.arange(first.shape[0])
-    fracture.labels = rank[inverse]
+    fracture.free = np.bincount(model.nodes[visible], minlength=nn) == 0
+    ties = np.zeros((0, 2), dtype=np.int64) if ties is None else np.ascontiguousarray(ties, dtype=np.int64)
+    fracture.labels = _fragment_labels(model.indptr, model.nodes, visible, ties, nn)
+
+
+@njit(cache=True)
+def _root(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@njit(cache=True)
+def _fragment_labels(indptr, nodes, visible, ties, n_nodes):
+    """Connected components of the nodes, two nodes joined when one stress point sees both (its visible
+    entries) or a tie joins them (union-find, sequential so that the numbering is reproducible); labels
+    numbered 0, 1, ... in the order of each fragment's first node."""
+    parent = np.arange(n_nodes)
+    for s in range(indptr.shape[0] - 1):
+        first = -1
+        for e in range(indptr[s], indptr[s + 1]):
+            if not visible[e]:
+                continue
+            if first < 0:
+                first = _root(parent, nodes[e])
+                continue
+            other = _root(parent, nodes[e])
+            if other != first:
+                if other < first:
+                    parent[first] = other
+                    first = other
+                else:
+                    parent[other] = first
+    for k in range(ties.shape[0]):
+        a, b = _root(parent, ties[k, 0]), _root(parent, ties[k, 1])
+        if a != b:
+            parent[max(a, b)] = min(a, b)
+    labels = np.full(n_nodes, -1, dtype=np.int64)
+    number = np.full(n_nodes, -1, dtype=np.int64)
+    count = 0
+    for i in range(n_nodes):
+        r = _root(parent, i)
+        if number[r] < 0:
+            number[r] = count
+            count += 1
+        labels[i] = number[r]
+    return labels
 
 
 def _nearby(points: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarray:
@@ -242,6 +285,16 @@ def _hourglass_shape_functions(model, fracture: ShellFracture, rows: np.ndarray)
     reference_residuals(control, model.X, model.N, rows)
 
 
+def _update_transposed(model, fracture: ShellFracture, rows: np.ndarray) -> None:
+    """The transposed weights (phi_I,1, phi_I,2, phi_I) of the nodal gather, copied anew for the
+    entries of ``rows`` (the structure never changes)."""
+    _, entries = _row_entries(model.indptr, rows)
+    weights = model.transposed[2]
+    position = fracture.transposed_position[entries]
+    weights[position, :2] = model.dphi[entries]
+    weights[position, 2] = model.phi[entries]
+
+
 def _stored_energy(state, rows: np.ndarray) -> np.ndarray:
     """The elastic energy the stress points ``rows`` store: stress work less their dissipation (J)."""
     return state.sp_energy[rows] - state.sp_dissipation[rows].sum(axis=1)
@@ -279,7 +332,7 @@ def crack(body, time: float):
     released = _stored_energy(state, gone)
     state.sp_dissipation[gone, layers.FRACTURE_RELEASE] += released
     state.sp_stress[gone] = 0.0
-    model.transposed = node_supports(model.indptr, model.nodes, model.phi, model.dphi, model.n_nodes)
+    _update_transposed(model, fracture, rows)
     _relabel(model, fracture, body.ties)
 
     forces = body.forces_now
@@ -336,7 +389,7 @@ def restore(body) -> None:
     status = _shape_functions(model, fracture, rows)
     reference_jacobians(model.indptr, model.nodes, model.phi, model.dphi, model.X, model.N, model.zeta,
                         model.J0_inverse, rows[status == ACTIVE])
-    model.transposed = node_supports(model.indptr, model.nodes, model.phi, model.dphi, model.n_nodes)
+    _update_transposed(model, fracture, rows)
     _relabel(model, fracture, body.ties)
     if model.hourglass is not None:
         control = model.hourglass
