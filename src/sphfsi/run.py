@@ -130,6 +130,16 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
 
         ramps = {f"{body.name}.{load.name}": load.ramp for body in model.shells for load in body.loads}
         summary["results"] = evaluate_results(model.results, read_history(out_dir / "history.csv"), ramps)
+    cracking = [shell for shell in model.shells if shell.fracture is not None]
+    if model.rigids and cracking:
+        from .fracture.perforation import perforation_summary
+        from .io.history import read_history
+
+        history_table = read_history(out_dir / "history.csv")
+        summary["perforation"] = {
+            f"{rigid.name} on {shell.name}": perforation_summary(rigid, shell, history_table, clock)
+            for rigid in model.rigids for shell in cracking
+        }
     from .io.summary import write_json
 
     write_json(out_dir / "summary.json", summary)

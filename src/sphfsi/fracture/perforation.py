@@ -1,0 +1,100 @@
+"""What a projectile did to a shell that can crack, read off at the end of a run (summary.json
+``perforation``).
+
+For every rigid body and every cracking shell, with e the body's initial direction of flight (its
+velocity in the first row of history.csv) and V0 its initial speed:
+
+* ``impact_velocity`` V0 and ``residual_velocity`` V = v . e at the end (m/s), and the ``absorbed_energy``
+  (J), the kinetic energy the body lost, 1/2 M (V0^2 - |v|^2) plus its rotation's;
+* ``perforated``: at the end the body moves on (V > 0), no longer touches anything (its contact force
+  in the last row of history.csv is zero), and its centre of mass has passed the shell's reference
+  surface there (the mean reference position, along e, of the nodes within two body radii of the shot
+  line). A run that ends while the body is still in the hole reports False;
+* ``failure_time``: the time of the shell's first crack through its thickness (None without one);
+* ``ejected_mass`` (kg) and ``ejected_velocity`` (m/s, mass-weighted mean along e): the nodes that are
+  no longer part of the shell's largest fragment (the plug, with any free nodes); ``plug_ejected`` when
+  that mass moves on along e;
+* ``petals``: the number of radial cracks around the hole, the clusters in angle about the shot line of
+  the cracked stress points beyond 1.25 body radii from it (two cracked points belong to one cluster
+  when their angles differ by less than 2.5 spacings at their radius).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+PLUG_RADIUS_FACTOR = 1.25
+PETAL_GAP_IN_SPACINGS = 2.5
+
+
+def _frame(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.eye(3)[int(np.argmin(np.abs(e)))]
+    a = np.cross(e, helper)
+    a /= np.linalg.norm(a)
+    return a, np.cross(e, a)
+
+
+def count_petals(points: np.ndarray, origin: np.ndarray, e: np.ndarray, inner: float, spacing: float) -> int:
+    """The number of radial cracks among the cracked stress points ``points`` (K, 3, reference
+    positions): those farther than ``inner`` from the line through ``origin`` along ``e``, clustered by
+    their angle about it (a gap wider than PETAL_GAP_IN_SPACINGS spacings at their radius separates two
+    cracks; the angle is periodic)."""
+    a, b = _frame(e)
+    offset = points - origin
+    u, w = offset @ a, offset @ b
+    r = np.hypot(u, w)
+    outer = r > inner
+    if not outer.any():
+        return 0
+    angle = np.sort(np.arctan2(w[outer], u[outer]))
+    gap_allowed = PETAL_GAP_IN_SPACINGS * spacing / float(np.median(r[outer]))
+    gaps = np.diff(np.concatenate([angle, [angle[0] + 2.0 * math.pi]]))
+    clusters = int(np.count_nonzero(gaps > gap_allowed))
+    return max(clusters, 1)
+
+
+def perforation_summary(rigid, shell, history: dict, clock) -> dict:
+    """The read-offs of the module docstring for ``rigid`` (:class:`sphfsi.rigid.body.RigidBody`) on
+    ``shell`` (a cracking :class:`sphfsi.shell.stepping.ShellBody`), from the run's ``history``."""
+    name = rigid.name
+    v0 = np.array([history[f"{name}_v{c}"][0] for c in "xyz"])
+    speed0 = float(np.linalg.norm(v0))
+    e = v0 / speed0 if speed0 > 0.0 else np.array([0.0, 0.0, -1.0])
+    v = np.asarray(rigid.synchronised_velocity(clock), dtype=float)
+    residual = float(v @ e)
+    rotation = rigid.rotation()
+    spin = 0.5 * float(rigid.omega @ (rotation @ rigid.inertia @ rotation.T) @ rigid.omega)
+    absorbed = 0.5 * rigid.mass * (speed0**2 - float(v @ v)) - spin
+    contact = [history[f"{name}_contact_f{c}"][-1] for c in "xyz"] if f"{name}_contact_fx" in history else [0.0]
+    model, fracture = shell.model, shell.fracture
+    X = model.X
+    origin = np.array([history[f"{name}_{c}"][0] for c in "xyz"])
+    along = (X - origin) @ e
+    radial = np.linalg.norm((X - origin) - along[:, None] * e, axis=1)
+    near = radial < 2.0 * rigid.radius
+    surface = float(np.mean(X[near] @ e)) if near.any() else float(np.mean(X @ e))
+    perforated = residual > 0.0 and all(c == 0.0 for c in contact) and float(rigid.x @ e) > surface
+    labels = fracture.labels
+    mass = np.bincount(labels, model.mass)
+    ejected = labels != int(np.argmax(mass))
+    ejected_mass = math.fsum(model.mass[ejected])
+    sv, _ = shell.synchronised_velocities(clock)
+    ejected_velocity = (float(np.sum(model.mass[ejected] * (sv[ejected] @ e)) / ejected_mass)
+                        if ejected_mass > 0.0 else 0.0)
+    times = fracture.crack_time
+    hit = origin + e * (surface - float(origin @ e))
+    petals = count_petals(shell.surface.Xs[fracture.crack_sp], hit, e, PLUG_RADIUS_FACTOR * rigid.radius,
+                          fracture.spacing) if fracture.n_cracks else 0
+    return {
+        "impact_velocity": speed0,
+        "residual_velocity": residual,
+        "absorbed_energy": absorbed,
+        "perforated": bool(perforated),
+        "failure_time": float(times.min()) if times.size else None,
+        "ejected_mass": ejected_mass,
+        "ejected_velocity": ejected_velocity,
+        "plug_ejected": bool(ejected_mass > 0.0 and ejected_velocity > 0.0),
+        "petals": petals,
+    }
