@@ -10,6 +10,10 @@
     Validate a case and show its particle counts, smoothing length and stable time step.
 ``sphfsi report OUT``
     Plot the history of the run in OUT.
+``sphfsi sweep CASE --vary KEY=START:STOP:COUNT[ UNIT] [--set ...] [-o OUT] [--workers N] [--scheduler ADDRESS]``
+    Run the case over a range of one value (:mod:`sphfsi.sweep`), in parallel processes or on a Dask
+    cluster; an interrupted sweep resumes. Writes sweep.csv, sweep.json and sweep.png into OUT
+    (default ``./<case name>-sweep``).
 
 A mistake in a case or on the command line (:class:`~sphfsi.errors.CaseError`) is printed as one line
 ``error: KEY: REASON`` on stderr, with exit status 2.
@@ -53,6 +57,16 @@ def _parser() -> argparse.ArgumentParser:
 
     report = commands.add_parser("report", help="plot the history of a finished run")
     report.add_argument("out", type=Path, metavar="OUT")
+
+    sweep = commands.add_parser("sweep", help="run a case over a range of one value")
+    sweep.add_argument("case", metavar="CASE")
+    sweep.add_argument("--vary", required=True, metavar="KEY=START:STOP:COUNT", help="the value swept, e.g. "
+                       "'rigid_bodies.0.velocity.2=-50:-400:8 m/s'")
+    sweep.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a case value")
+    sweep.add_argument("-o", "--out", type=Path, help="output folder (default ./<case name>-sweep)")
+    sweep.add_argument("--workers", type=int, help="parallel processes (default: the number of CPUs)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster of this scheduler")
+    sweep.add_argument("--quiet", action="store_true", help="print nothing while running")
     return parser
 
 
@@ -147,6 +161,23 @@ def _check(args) -> None:
     print(f"stable time step {info['stable_dt']:.6g} s")
 
 
+def _sweep(args) -> None:
+    from sphfsi.case.loader import load_case
+    from sphfsi.sweep import run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise CaseError("--workers", f"must be at least 1, got {args.workers}")
+    name = load_case(args.case, args.set).name
+    out = args.out if args.out is not None else Path.cwd() / f"{name}-sweep"
+    result = run_sweep(args.case, args.vary, args.set, out, workers=args.workers, scheduler=args.scheduler,
+                       quiet=args.quiet)
+    if not args.quiet:
+        print(f"{out / 'sweep.csv'}")
+        if "recht_ipson" in result:
+            fit = result["recht_ipson"]
+            print(f"ballistic limit {fit['ballistic_limit']:.4g} m/s (Recht-Ipson a = {fit['a']:.4g}, p = {fit['p']:.3g})")
+
+
 def _report(args) -> None:
     from sphfsi.report.plots import make_report
 
@@ -168,6 +199,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             _cases()
         elif args.command == "check":
             _check(args)
+        elif args.command == "sweep":
+            _sweep(args)
         else:
             _report(args)
     except CaseError as err:

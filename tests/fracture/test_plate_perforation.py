@@ -26,9 +26,9 @@ def fast(tmp_path_factory):
 
 
 def test_at_300_m_s_the_sheet_is_perforated_and_its_plug_ejected(fast):
-    """Perforated, with a plug moving on ahead of the projectile and the projectile slowed (measured
-    300 -> 287.7 m/s at 2 mm cells, 288.9 m/s at the default 1.5 mm); the sheet cracks through its
-    thickness before the projectile has travelled its own radius past the first contact."""
+    """Perforated (the whole projectile through the sheet at 150 us), with a plug moving on and the
+    projectile slowed (measured 300 -> 287.6 m/s at 2 mm cells); the sheet cracks through its
+    thickness before the projectile has travelled its own radius past the first contact (13 us)."""
     result = fast["perforation"]["projectile on plate"]
     assert result["perforated"] and result["plug_ejected"]
     assert 0.0 < result["residual_velocity"] < result["impact_velocity"] == pytest.approx(300.0)
@@ -38,7 +38,7 @@ def test_at_300_m_s_the_sheet_is_perforated_and_its_plug_ejected(fast):
 
 def test_the_energy_the_projectile_lost_is_what_the_sheet_and_the_contact_took(fast):
     """The projectile's kinetic energy loss equals the sheet's energy terms (kinetic, strain, plastic,
-    damage, fracture, hourglass) plus the contact's work within 0.5 % (measured 0.03 %), and the
+    damage, fracture, hourglass) plus the contact's work within 0.5 % (measured 0.02 %), and the
     budget closes within 1e-3 of the projectile's energy (measured 5e-5)."""
     result, energy = fast["perforation"]["projectile on plate"], fast["energy"]
     taken = math.fsum(energy[k] for k in PLATE_TERMS) + energy["contact"]

@@ -6,10 +6,10 @@ velocity in the first row of history.csv) and V0 its initial speed:
 
 * ``impact_velocity`` V0 and ``residual_velocity`` V = v . e at the end (m/s), and the ``absorbed_energy``
   (J), the kinetic energy the body lost, 1/2 M (V0^2 - |v|^2) plus its rotation's;
-* ``perforated``: at the end the body moves on (V > 0), no longer touches anything (its contact force
-  in the last row of history.csv is zero), and its centre of mass has passed the shell's reference
-  surface there (the mean reference position, along e, of the nodes within two body radii of the shot
-  line). A run that ends while the body is still in the hole reports False;
+* ``perforated``: at the end the shell has cracked, the body moves on (V > 0), and the whole body has
+  passed the shell's reference surface there (the mean reference position, along e, of the nodes within
+  two body radii of the shot line) by half a thickness: its rearmost point is beyond it. It may still
+  rub the hole's edge. A run that ends while the body is still in the hole reports False;
 * ``failure_time``: the time of the shell's first crack through its thickness (None without one);
 * ``ejected_mass`` (kg) and ``ejected_velocity`` (m/s, mass-weighted mean along e): the nodes that are
   no longer part of the shell's largest fragment (the plug, with any free nodes); ``plug_ejected`` when
@@ -67,7 +67,6 @@ def perforation_summary(rigid, shell, history: dict, clock) -> dict:
     rotation = rigid.rotation()
     spin = 0.5 * float(rigid.omega @ (rotation @ rigid.inertia @ rotation.T) @ rigid.omega)
     absorbed = 0.5 * rigid.mass * (speed0**2 - float(v @ v)) - spin
-    contact = [history[f"{name}_contact_f{c}"][-1] for c in "xyz"] if f"{name}_contact_fx" in history else [0.0]
     model, fracture = shell.model, shell.fracture
     X = model.X
     origin = np.array([history[f"{name}_{c}"][0] for c in "xyz"])
@@ -75,7 +74,8 @@ def perforation_summary(rigid, shell, history: dict, clock) -> dict:
     radial = np.linalg.norm((X - origin) - along[:, None] * e, axis=1)
     near = radial < 2.0 * rigid.radius
     surface = float(np.mean(X[near] @ e)) if near.any() else float(np.mean(X @ e))
-    perforated = residual > 0.0 and all(c == 0.0 for c in contact) and float(rigid.x @ e) > surface
+    rearmost = float(np.min((rigid.x + rigid.surface_samples() @ rotation.T) @ e))
+    perforated = fracture.n_cracks > 0 and residual > 0.0 and rearmost > surface + 0.5 * model.thickness
     labels = fracture.labels
     mass = np.bincount(labels, model.mass)
     ejected = labels != int(np.argmax(mass))

@@ -146,3 +146,31 @@ def make_report(out_dir: str | os.PathLike) -> list[Path]:
         written.append(_plot_lines(history, ["dt"], "time step", report_dir / "dt.png"))
     return written
 
+
+def plot_sweep(result: dict, columns: tuple[str, str, str], path: Path) -> Path:
+    """sweep.png of :mod:`sphfsi.sweep`: the failure time (us) and the residual velocity (m/s) against
+    the impact velocity, points that perforated filled, with the Recht-Ipson fit when there is one."""
+    from sphfsi.sweep import ballistic_curve
+
+    impact, residual, failure = columns
+    perforated_key = impact.replace("impact_velocity", "perforated")
+    rows = result["rows"]
+    v = np.array([r[impact] for r in rows], dtype=float)
+    through = np.array([bool(r[perforated_key]) for r in rows])
+    fig = _new_figure(6.0)
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    t = np.array([np.nan if r[failure] in (None, "") else 1e6 * float(r[failure]) for r in rows])
+    top.plot(v, t, "o-", color="C0")
+    top.set_ylabel("failure time (us)")
+    v_r = np.array([r[residual] for r in rows], dtype=float)
+    bottom.plot(v[through], v_r[through], "o", color="C1", label="perforated")
+    bottom.plot(v[~through], np.maximum(v_r[~through], 0.0), "o", mfc="none", color="C1", label="not perforated")
+    fit = result.get("recht_ipson")
+    if fit is not None:
+        grid = np.linspace(0.0, float(v.max()), 200)
+        bottom.plot(grid, ballistic_curve(fit, grid), "-", color="C2",
+                    label=f"Recht-Ipson: V_bl = {fit['ballistic_limit']:.1f} m/s, a = {fit['a']:.3f}, p = {fit['p']:.2f}")
+    bottom.set_xlabel("impact velocity (m/s)")
+    bottom.set_ylabel("residual velocity (m/s)")
+    bottom.legend(fontsize=8)
+    return _save(fig, path)
