@@ -13,8 +13,8 @@ from sphfsi.errors import CaseError
 BUILTIN = [
     "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "dam-break-elastic-obstacle", "dam-break-lobovsky",
         "dam-break-lobovsky-3d", "elastic-gate",
-    "hydrostatic-2d", "plate-vibration", "pressurised-tank", "scordelis-lo-roof", "sphere-on-plate",
-    "water-on-plate",
+    "hydrostatic-2d", "plate-perforation", "plate-vibration", "pressurised-tank", "scordelis-lo-roof",
+    "sphere-on-plate", "water-on-plate",
 ]
 
 MINIMAL = """
