@@ -7,9 +7,10 @@ velocity in the first row of history.csv) and V0 its initial speed:
 * ``impact_velocity`` V0 and ``residual_velocity`` V = v . e at the end (m/s), and the ``absorbed_energy``
   (J), the kinetic energy the body lost, 1/2 M (V0^2 - |v|^2) plus its rotation's;
 * ``perforated``: at the end the shell has cracked, the body moves on (V > 0), and the whole body has
-  passed the shell's reference surface there (the mean reference position, along e, of the nodes within
-  two body radii of the shot line) by half a thickness: its rearmost point is beyond it. It may still
-  rub the hole's edge. A run that ends while the body is still in the hole reports False;
+  passed the first wall of the shell on its shot line (the mean reference position, along e, of the
+  nodes within two body radii of the line at the first wall ahead) by half a thickness: its rearmost
+  point is beyond it. It may still rub the hole's edge. A run that ends while the body is still in the
+  hole reports False;
 * ``failure_time``: the time of the shell's first crack through its thickness (None without one);
 * ``ejected_mass`` (kg) and ``ejected_velocity`` (m/s, mass-weighted mean along e): the nodes that are
   no longer part of the shell's largest fragment (the plug, with any free nodes); ``plug_ejected`` when
@@ -72,8 +73,14 @@ def perforation_summary(rigid, shell, history: dict, clock) -> dict:
     origin = np.array([history[f"{name}_{c}"][0] for c in "xyz"])
     along = (X - origin) @ e
     radial = np.linalg.norm((X - origin) - along[:, None] * e, axis=1)
-    near = radial < 2.0 * rigid.radius
-    surface = float(np.mean(X[near] @ e)) if near.any() else float(np.mean(X @ e))
+    # the first wall the shot line meets (a tank's far wall is another one)
+    near = (radial < 2.0 * rigid.radius) & (along > 0.0)
+    if near.any():
+        first = along[near].min()
+        near &= along < first + model.thickness + model.spacing
+        surface = float(np.mean(X[near] @ e))
+    else:
+        surface = float(np.mean(X @ e))
     rearmost = float(np.min((rigid.x + rigid.surface_samples() @ rotation.T) @ e))
     perforated = fracture.n_cracks > 0 and residual > 0.0 and rearmost > surface + 0.5 * model.thickness
     labels = fracture.labels
