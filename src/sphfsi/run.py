@@ -202,7 +202,7 @@ def _summary(model: Model, monitor: EnergyMonitor, history: History, initial_mas
 def _fracture_info(model: Model) -> dict[str, dict]:
     """Per fracturing shell: its crack measures, the time of its first crack (None before), and its
     largest fragments with their masses and velocities (:mod:`sphfsi.fracture.topology`)."""
-    from .fracture.topology import fragments, measures
+    from .fracture.topology import fragments, holes, measures
 
     info = {}
     for body in model.shells:
@@ -214,6 +214,7 @@ def _fracture_info(model: Model) -> dict[str, dict]:
             **measures(body),
             "first_crack_time": float(times.min()) if times.size else None,
             "largest_fragments": fragments(body, v),
+            "holes": holes(body),
         }
     return info
 

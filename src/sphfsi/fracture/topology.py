@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import pdist
 
 from ..mls import ACTIVE, ELIMINATED, INACTIVE, mls_shape_functions
 from ..shell import layers
@@ -69,6 +70,7 @@ HIDDEN_DISTANCE = 4.0
 # carries stress (a full support has 0.1 ... 0.5)
 REBUILT_CONDITIONING = 1e-3
 LENGTH_SAMPLES_PER_SPACING = 16
+EXACT_HOLE_SIZE = 4000  # crack ends up to which a hole's size is the exact largest distance
 LENGTH_RESOLUTION_IN_SPACINGS = 1.0
 
 
@@ -459,6 +461,38 @@ def measures(body) -> dict:
         "free_nodes": int(np.count_nonzero(fracture.free)),
         "largest_fragment_mass": float(mass.max()),
     }
+
+
+def holes(body, largest: int = 20) -> list[dict]:
+    """The cracked regions of ``body``: its cracked stress points grouped by proximity (two within two
+    spacings of each other, in the reference configuration, are in one group), largest first, each
+    with its number of cracked points, its centre (m, reference), its extent along x, y, z and its size,
+    the largest distance between two of its crack segments' ends (m; for more than EXACT_HOLE_SIZE ends
+    an estimate from below)."""
+    fracture = body.fracture
+    if fracture.n_cracks == 0:
+        return []
+    points = body.surface.Xs[fracture.crack_sp]
+    pairs = cKDTree(points).query_pairs(2.0 * fracture.spacing, output_type="ndarray").astype(np.int64)
+    n = points.shape[0]
+    # each pair a "stress point" seeing its two cracks: the node grouping of _fragment_labels
+    indptr = np.arange(0, 2 * pairs.shape[0] + 1, 2, dtype=np.int64)
+    labels = _fragment_labels(indptr, pairs.ravel(), np.ones(2 * pairs.shape[0], dtype=np.bool_),
+                              np.zeros((0, 2), dtype=np.int64), n)
+    out = []
+    for k in range(int(labels.max()) + 1):
+        members = labels == k
+        ends = np.concatenate([fracture.crack_a[members], fracture.crack_b[members]])
+        span = ends.max(axis=0) - ends.min(axis=0)
+        if ends.shape[0] <= EXACT_HOLE_SIZE:
+            size = float(pdist(ends).max())
+        else:  # a lower bound within a factor sqrt 3: the farthest end from the end farthest from the first
+            far = ends[np.argmax(np.linalg.norm(ends - ends[0], axis=1))]
+            size = float(np.linalg.norm(ends - far, axis=1).max())
+        out.append({"cracked": int(members.sum()), "centre": [float(c) for c in points[members].mean(axis=0)],
+                    "size": size, "extent": [float(c) for c in span]})
+    out.sort(key=lambda hole: -hole["cracked"])
+    return out[:largest]
 
 
 def fragments(body, v: np.ndarray, largest: int = 20) -> list[dict]:
