@@ -119,3 +119,34 @@ def test_a_wrong_container_is_refused_naming_the_key(tmp_path, container, key, w
         run_case(load_case(path), tmp_path / "run", quiet=True)
     assert error.value.key == key and words in str(error.value)
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("shape", ["box", "cylinder"])
+def test_a_margin_grows_the_container_on_every_side(tmp_path, shape):
+    """``container.margin``: a point half a margin beyond the region still counts as held, one and a
+    half margins beyond counts as leaked, on every side."""
+    from sphfsi.case.loader import load_case
+    from sphfsi.model import build_model
+
+    margin = 0.02
+    if shape == "box":
+        region = build_model(load_case(DRAINING_TANK, [f"container.margin={margin}"])).leakage.region
+        lo, hi = np.array([0.0, 0.0]), np.array([0.4, 0.6])
+        for axis in range(2):
+            for side, edge in ((-1, lo), (1, hi)):
+                point = 0.5 * (lo + hi)
+                point[axis] = edge[axis] + side * 0.5 * margin
+                assert region.contains(point[None, :])[0]
+                point[axis] = edge[axis] + side * 1.5 * margin
+                assert not region.contains(point[None, :])[0]
+        return
+    region = build_model(load_case(CASE_FILLED, [f"container.margin={margin}"])).leakage.region
+    radius, bottom, top = 0.05, -0.075, 0.075  # the tank's [container]
+    for k in (0.5, 1.5):
+        held = k < 1.0
+        assert region.contains(np.array([[radius + k * margin, 0.0, 0.0]]))[0] == held
+        assert region.contains(np.array([[0.0, 0.0, top + k * margin]]))[0] == held
+        assert region.contains(np.array([[0.0, 0.0, bottom - k * margin]]))[0] == held
+
+
+CASE_FILLED = Path(__file__).resolve().parent / "cases" / "tank-filled-coarse.toml"

@@ -202,11 +202,14 @@ class Container(BoxOrCylinder):
     A ``box`` [min, max] or, in 3D, a ``cylinder`` (:class:`BoxOrCylinder`; ``axis`` default "z");
     ``blocks`` names the fluid blocks it holds (default: all). Fluid outside it counts as leaked;
     history.csv gets ``leaked_mass`` (kg) and ``leak_rate`` (kg/s), summary.json a ``leakage``
-    section with the time the leak started.
+    section with the time the leak started. ``margin`` (m, default 0) grows the region on every side:
+    fluid counts as leaked only beyond it, so that a tank wall that bulges outwards (and the water that
+    follows it) is not a leak; take it larger than the bulge.
     """
 
     shape: Literal["box", "cylinder"]
     blocks: tuple[Annotated[str, Field(strict=True)], ...] | None = None
+    margin: Annotated[float, quantity("[length]"), Field(ge=0)] = 0.0
 
 
 class Domain(Section):
