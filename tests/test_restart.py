@@ -119,6 +119,7 @@ def assert_same_outputs(straight, split_out, whole, second):
     assert second.get("wall_contact") == whole.get("wall_contact")
     assert second.get("rigid_bodies") == whole.get("rigid_bodies")
     assert second.get("fracture") == whole.get("fracture")
+    assert second.get("perforation") == whole.get("perforation")
     assert second["mass"] == whole["mass"]
     a, sa = final_state(straight)
     b, sb = final_state(split_out)
@@ -338,3 +339,23 @@ def test_fracture_restart(tmp_path):
     second = run_case(load_case(case, ["time.max_steps=4400"]), split_out, restart=True, quiet=True)
     assert_same_outputs(straight, split_out, whole, second)
     assert whole["fracture"]["strip"]["cracked"] == cracked[-1]
+
+
+def test_perforation_restart(tmp_path):
+    """plate-perforation at 3 mm cells, split at the first history row that shows a crack: the
+    projectile's contact points follow the cracks made before the restart (rebuilt from the checkpointed
+    ones), the fragments' contact keeps its multipliers, and every output, the perforation read-offs
+    among them, is bitwise the straight run's."""
+    overrides = ["shells.0.geometry.nx=20", "shells.0.geometry.ny=20", "output.frames=2"]
+    straight, split_out = tmp_path / "straight", tmp_path / "split"
+    whole = run_case(load_case("plate-perforation", overrides + ["time.max_steps=200"]), straight, quiet=True)
+    history = read_history(straight / "history.csv")
+    cracked = history["plate_cracked"]
+    split = int(history["step"][np.argmax(cracked > 0)])
+    assert 0 < cracked[history["step"] == split][0] < cracked[-1]
+    run_case(load_case("plate-perforation", overrides + [f"time.max_steps={split}"]), split_out, quiet=True)
+    second = run_case(load_case("plate-perforation", overrides + ["time.max_steps=200"]), split_out, restart=True,
+                      quiet=True)
+    assert_same_outputs(straight, split_out, whole, second)
+    assert whole["perforation"]["projectile on plate"]["failure_time"] is not None
+

@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..shell.supports import csr_row_entries
+
 
 def surface_interpolation(shells, supports, offsets) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """CSR (indptr, nodes, phi) over the nodes of all shells (global numbering by ``offsets``): row I
@@ -48,9 +50,7 @@ def surface_positions(indptr, nodes, phi, x_nodes, X_nodes) -> np.ndarray:
 
 def entries(indptr, rows) -> np.ndarray:
     """The CSR entry indices of ``rows``."""
-    counts = indptr[rows + 1] - indptr[rows]
-    starts = np.repeat(indptr[rows] - (np.cumsum(counts) - counts), counts)
-    return starts + np.arange(int(counts.sum()))
+    return csr_row_entries(indptr, rows)[1]
 
 
 @njit(parallel=True, cache=True)
@@ -62,10 +62,6 @@ def interpolate(indptr, nodes, phi, values):
             for c in range(values.shape[1]):
                 out[i, c] += phi[e] * values[nodes[e], c]
     return out
-
-
-# a hidden node's coordinates are moved this many supports h away: outside the MLS support (2 h)
-HIDDEN_DISTANCE = 4.0
 
 
 def rows_to_follow(indptr, nodes, offset: int, body, first_crack: int, h: float) -> np.ndarray:
@@ -93,7 +89,7 @@ def follow_cracks(indptr, nodes, phi, offset: int, body, h: float, order: int, r
     ids; ``offset`` its first row) with every pair across its cracks and every free node hidden (a free
     node is its own surface point). A row depends only on the cracks and free nodes near it, so a run
     that follows the cracks step by step and one that follows them all at once (a restart) agree."""
-    from ..fracture.visibility import hidden_node_pairs
+    from ..fracture.visibility import HIDDEN_DISTANCE, hidden_node_pairs
     from ..mls import mls_at_point
     from ..probes import tangent_coordinates
 

@@ -61,11 +61,16 @@ from ..shell import layers
 from ..shell.corotational import deformation_gradients, stored_stress_resultants
 from ..shell.hourglass import hourglass_forces, reference_residuals
 from ..shell.internal_forces import gather_nodal_forces, positions_and_directors, reference_jacobians, transpose_supports
-from .visibility import CRACK_LENGTH_IN_SPACINGS, crack_direction_local, crack_segments, hidden_node_pairs, hidden_support_entries
+from ..shell.supports import csr_row_entries
+from .visibility import (
+    CRACK_LENGTH_IN_SPACINGS,
+    HIDDEN_DISTANCE,
+    crack_direction_local,
+    crack_segments,
+    hidden_node_pairs,
+    hidden_support_entries,
+)
 
-# a hidden entry's local coordinates are moved to this many supports h from the stress point, outside
-# the B3 support (2 h): weight and shape functions zero
-HIDDEN_DISTANCE = 4.0
 # the smallest lambda_min / lambda_max of the moment matrix with which a rebuilt stress point still
 # carries stress (a full support has 0.1 ... 0.5)
 REBUILT_CONDITIONING = 1e-3
@@ -149,19 +154,10 @@ def crack_directions(F: np.ndarray, frame: np.ndarray) -> np.ndarray:
     return local[:, :1] * t1 + local[:, 1:] * t2
 
 
-def _row_entries(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(sub_indptr, entries): the CSR of ``rows`` alone and the positions of its entries in the whole."""
-    counts = indptr[rows + 1] - indptr[rows]
-    sub = np.zeros(rows.shape[0] + 1, dtype=np.int64)
-    np.cumsum(counts, out=sub[1:])
-    entries = np.repeat(indptr[rows] - sub[:-1], counts) + np.arange(sub[-1], dtype=np.int64)
-    return sub, entries
-
-
 def _shape_functions(model, fracture: ShellFracture, rows: np.ndarray) -> np.ndarray:
     """Recompute phi, dphi of ``rows`` with their hidden entries moved out of the support; returns
     their MLS status (ELIMINATED where cracked) and writes it into ``fracture.status``."""
-    sub, entries = _row_entries(model.indptr, rows)
+    sub, entries = csr_row_entries(model.indptr, rows)
     xi = model.support_xi[entries].copy()
     h = model.support_h[rows]
     row_of = np.repeat(np.arange(rows.shape[0]), np.diff(sub))
@@ -247,7 +243,7 @@ def _nearby(points: np.ndarray, centres: np.ndarray, radius: float) -> np.ndarra
 
 def _rebuild_stress_points(model, fracture: ShellFracture, rows: np.ndarray, surface) -> None:
     """Visibility, shape functions and J0 of ``rows`` against every crack so far."""
-    sub, entries = _row_entries(model.indptr, rows)
+    sub, entries = csr_row_entries(model.indptr, rows)
     hidden = hidden_support_entries(
         sub, model.nodes[entries], model.X, surface.Xs[rows], surface.frame[rows], fracture.crack_a,
         fracture.crack_b, 2.0 * model.support_h[rows],
@@ -262,7 +258,7 @@ def _rebuild_stress_points(model, fracture: ShellFracture, rows: np.ndarray, sur
 def _rebuild_hourglass(model, fracture: ShellFracture, rows: np.ndarray) -> None:
     """The hourglass rows ``rows`` against every crack and the free nodes."""
     control = model.hourglass
-    sub, entries = _row_entries(control.indptr, rows)
+    sub, entries = csr_row_entries(control.indptr, rows)
     row_of = np.repeat(rows, np.diff(sub))
     pairs = np.stack([row_of, control.partners[entries]], axis=1)
     hidden = hidden_node_pairs(pairs, model.X, model.N, fracture.crack_a, fracture.crack_b)
@@ -273,7 +269,7 @@ def _rebuild_hourglass(model, fracture: ShellFracture, rows: np.ndarray) -> None
 
 def _hourglass_shape_functions(model, fracture: ShellFracture, rows: np.ndarray) -> None:
     control = model.hourglass
-    sub, entries = _row_entries(control.indptr, rows)
+    sub, entries = csr_row_entries(control.indptr, rows)
     xi = control.xi[entries].copy()
     xi[fracture.hourglass_hidden[entries]] = HIDDEN_DISTANCE * control.h
     mls = mls_shape_functions(sub, xi, np.full(rows.shape[0], control.h), 2)
@@ -290,7 +286,7 @@ def _hourglass_shape_functions(model, fracture: ShellFracture, rows: np.ndarray)
 def _update_transposed(model, fracture: ShellFracture, rows: np.ndarray) -> None:
     """The transposed weights (phi_I,1, phi_I,2, phi_I) of the nodal gather, copied anew for the
     entries of ``rows`` (the structure never changes)."""
-    _, entries = _row_entries(model.indptr, rows)
+    _, entries = csr_row_entries(model.indptr, rows)
     weights = model.transposed[2]
     position = fracture.transposed_position[entries]
     weights[position, :2] = model.dphi[entries]

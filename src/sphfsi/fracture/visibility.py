@@ -26,6 +26,9 @@ from numba import njit, prange
 from scipy.spatial import cKDTree
 
 CRACK_LENGTH_IN_SPACINGS = math.sqrt(2.0)
+# a hidden interaction's local coordinates are moved this many supports h away, beyond the B3 support
+# (2 h): its MLS weight and shape functions are zero, and the CSR rows keep their structure
+HIDDEN_DISTANCE = 4.0
 
 
 def crack_direction_local(s11: float, s22: float, s12: float) -> tuple[float, float]:

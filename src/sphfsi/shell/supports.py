@@ -116,3 +116,13 @@ def stress_point_supports(X, node_patch, Xs, sp_frame, sp_patch, radius):
     xi = np.empty((nodes.shape[0], 2))
     _local_coordinates(X, Xs, sp_frame, indptr, nodes, xi)
     return indptr, nodes, xi
+
+
+def csr_row_entries(indptr: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sub_indptr, entries): the CSR of the rows ``rows`` alone and the positions of its entries in the
+    whole (for a local rebuild that recomputes only some rows)."""
+    rows = np.asarray(rows, dtype=np.int64)
+    counts = indptr[rows + 1] - indptr[rows]
+    sub = np.zeros(rows.shape[0] + 1, dtype=np.int64)
+    np.cumsum(counts, out=sub[1:])
+    return sub, np.repeat(indptr[rows] - sub[:-1], counts) + np.arange(sub[-1], dtype=np.int64)
