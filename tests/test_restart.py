@@ -377,3 +377,27 @@ def test_hydrodynamic_ram_restart(tmp_path):
     history = read_history(straight / "history.csv")
     cracked_at_split = history["tube_cracked"][history["step"] <= 40][-1]
     assert 0 < cracked_at_split < history["tube_cracked"][-1]
+
+
+def test_restart_that_extends_the_end_time_goes_on_writing_frames(tmp_path):
+    """A finished run continued to a later end time: the frames of the longer schedule that fall after
+    the restart are written, numbered on from the last file (no earlier frame is overwritten), and the
+    collection's times go on increasing to the new end."""
+    out = tmp_path / "run"
+    run_case(load_case("dam-break-2d", SMALL), out, quiet=True)
+    before = {path.name: path.read_bytes() for path in out.glob("frames/frame_*.vtu")}
+    assert len(before) == 3
+    run_case(load_case("dam-break-2d", SMALL[:-1] + ["time.end=0.1"]), out, restart=True, quiet=True)
+    after = sorted(out.glob("frames/frame_*.vtu"))
+    assert len(after) == 4
+    for path in after:
+        if path.name in before:
+            assert path.read_bytes() == before[path.name], path.name
+    import xml.etree.ElementTree as ET
+
+    entries = ET.parse(out / "result.pvd").getroot().findall(".//DataSet")
+    times = [float(e.get("timestep")) for e in entries]
+    files = [e.get("file") for e in entries]
+    assert len(set(files)) == len(files) == 4
+    assert np.all(np.diff(times) > 0.0)
+    assert times[-1] >= 0.1

@@ -270,6 +270,10 @@ class Frames:
         # points on each rigid body's surface (body frame)
         self.rigid_samples = [b.surface_samples() for b in model.rigids]
         self.next_index = 0
+        # frame files are numbered by their place in the schedule, shifted on a restart whose end time
+        # moved the schedule, so that no earlier file is overwritten
+        self.file_offset = 0
+        self.last_time = -math.inf
         names = (["result"] if model.has_particles else []) + [
             f"{body.name}_{part}" for body in model.shells for part in ("nodes", "stress_points")
         ] + [f"{body.name}_surface" for body in model.rigids]
@@ -285,7 +289,8 @@ class Frames:
     def observe(self, model: Model, final: bool) -> None:
         time = model.clock.time
         if self.next_index < len(self.times) and (time >= self.times[self.next_index] or final):
-            self.write(self.next_index, model)
+            self.write(self.next_index + self.file_offset, model)
+            self.last_time = time
             while self.next_index < len(self.times) and self.times[self.next_index] <= time:
                 self.next_index += 1
 
@@ -316,10 +321,23 @@ class Frames:
             self.collections[f"{body.name}_surface"].add(clock.time, name)
 
     def counters(self) -> dict:
-        return {"next_frame": self.next_index}
+        return {"next_frame": self.next_index, "frame_offset": self.file_offset,
+                "frame_schedule_end": float(self.times[-1]) if len(self.times) else 0.0,
+                "frame_schedule_count": len(self.times), "last_frame_time": self.last_time}
 
     def restore(self, scalars: dict) -> None:
+        """Resume the schedule. A restart that moved the end time (or the frame count) has another
+        schedule than the checkpoint's: it goes on with the first of its frames after the last frame
+        written, and numbers its files on from there, so that no earlier frame is overwritten."""
         self.next_index = scalars["next_frame"]
+        self.last_time = scalars.get("last_frame_time", -math.inf)
+        same = (scalars.get("frame_schedule_count", len(self.times)) == len(self.times)
+                and scalars.get("frame_schedule_end", self.times[-1] if len(self.times) else 0.0)
+                == (float(self.times[-1]) if len(self.times) else 0.0))
+        written = scalars["next_frame"] + scalars.get("frame_offset", 0)
+        if not same:
+            self.next_index = int(np.searchsorted(self.times, self.last_time, side="right"))
+        self.file_offset = max(0, written - self.next_index)
 
 
 def _frame_fields(model: Model) -> dict[str, np.ndarray]:
