@@ -286,7 +286,7 @@ def _leakage(case, particles, body_names, shells) -> Leakage | None:
 def _probes(case, shells, walls_by_name, h) -> list[Probe]:
     shell_index = {body.name: k for k, body in enumerate(shells)}
     probes = []
-    for spec in case.probes or []:
+    for i, spec in enumerate(case.probes or []):
         if spec.kind in ("pressure", "water_height"):
             probes.append(Probe(spec.name, spec.kind, point=np.asarray(spec.point, float)))
         elif spec.kind == "wall_pressure":
@@ -309,6 +309,12 @@ def _probes(case, shells, walls_by_name, h) -> list[Probe]:
             rotations = normal_rotations(surface.N[nodes], surface.N[node])
             probes.append(Probe(spec.name, "shell_displacement", point=X[node].copy(), shell=k, node=node,
                                 nodes=nodes, weights=weights, rotations=rotations))
+        elif spec.kind == "shell_reaction":
+            from .shell.boundary import nodes_in_box
+
+            k = shell_index[spec.shell]
+            inside = nodes_in_box(shells[k].model.X, spec.box.min, spec.box.max, f"probes[{i}].box")
+            probes.append(Probe(spec.name, "shell_reaction", shell=k, nodes=np.flatnonzero(inside)))
         else:
             probes.append(Probe(spec.name, "wall_force", wall_body=walls_by_name[spec.wall]))
     return probes

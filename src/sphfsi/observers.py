@@ -24,7 +24,7 @@ from .fracture.topology import measures as fracture_measures
 from .leakage import COLUMNS as LEAKAGE_COLUMNS
 from .model import Model
 from .particles import FLUID, ParticleSet
-from .probes import sample_probes, shell_displacement
+from .probes import sample_probes, shell_displacement, shell_reaction
 from .step import Clock
 
 CHECKPOINT = "checkpoint.h5"
@@ -242,6 +242,8 @@ def _probe_values(model: Model) -> list[float]:
     for probe in model.probes:
         if probe.kind == "shell_displacement":
             values.extend(shell_displacement(probe, model.shells))
+        elif probe.kind == "shell_reaction":
+            values.extend(shell_reaction(probe, model.shells))
         else:
             values.extend(sample_probes(
                 [probe], ps.x, ps.p, ps.m, ps.rho, ps.kind, ps.body, model.params.h, wall_force, model.dx

@@ -42,6 +42,7 @@ AXES = "xyz"
 class Probe:
     name: str
     kind: str  # "pressure" | "wall_pressure" | "water_height" | "front" | "wall_force" | "shell_displacement"
+    # | "shell_reaction"
     point: np.ndarray | None = None
     samples: np.ndarray | None = None  # (M, d) points on a wall sensor's face
     axis: int = 0
@@ -50,12 +51,13 @@ class Probe:
     wall_body: int = -1
     shell: int = -1  # index of the shell body
     node: int = -1  # node of that shell
-    nodes: np.ndarray | None = None  # shell_displacement: the nodes of the MLS interpolant at that node
+    nodes: np.ndarray | None = None  # shell_displacement: the nodes of the MLS interpolant at that node;
+    # shell_reaction: the nodes in its box
     weights: np.ndarray | None = None  # and their shape functions there
     rotations: np.ndarray | None = None  # (n, 3, 3): each node's reference normal onto the probe node's
 
     def columns(self, dim: int) -> list[str]:
-        if self.kind == "shell_displacement":
+        if self.kind in ("shell_displacement", "shell_reaction"):
             return [f"{self.name}_{AXES[k]}" for k in range(3)]
         if self.kind == "wall_force":
             return [f"{self.name}_{AXES[k]}" for k in range(dim)]
@@ -246,6 +248,15 @@ def shell_displacement(probe: Probe, shells) -> list[float]:
     body = shells[probe.shell]
     u = body.state.x[probe.nodes] - body.model.X[probe.nodes]
     return [float(c) for c in np.einsum("j,jab,jb->a", probe.weights, probe.rotations, u)]
+
+
+def shell_reaction(probe: Probe, shells) -> list[float]:
+    """The force (N, three components) the supports exert on the probe's nodes at t^n: for a node held
+    along an axis, its acceleration there is zero, so the support supplies R = f_int - f_ext."""
+    body = shells[probe.shell]
+    held = body.model.fixed[probe.nodes, :3]
+    reaction = (body.forces_now.force - body.external_force)[probe.nodes]
+    return [math.fsum(reaction[held[:, k], k]) for k in range(3)]
 
 
 def normal_rotations(normals: np.ndarray, target: np.ndarray) -> np.ndarray:

@@ -182,7 +182,7 @@ BAD = [
     (_set("fluid", "blocks", 0, "shape", "sphere"), "fluid.blocks[0].shape", "expected 'box' or 'cylinder'"),
     (_set("walls", 0, "slip", "sticky"), "walls[0].slip", "expected 'no-slip' or 'free-slip'"),
     (_set("probes", 0, "kind", "speed"), "probes[0].kind",
-     "expected 'pressure', 'wall_pressure', 'water_height', 'front', 'wall_force' or 'shell_displacement'"),
+     "expected 'pressure', 'wall_pressure', 'water_height', 'front', 'wall_force', 'shell_displacement' or 'shell_reaction'"),
     # vector lengths
     (_set("physics", {"gravity": [0, 0, -9.81]}), "physics.gravity", "expected 2 components (dimension 2), got 3"),
     (_set("fluid", "blocks", 0, "min", [0.0]), "fluid.blocks[0].min", "expected 2 components (dimension 2), got 1"),

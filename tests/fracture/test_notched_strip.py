@@ -1,5 +1,6 @@
-"""Fracture of a shell through the case-file path (method.md 6.6-6.9): the notched strip of
-notched_strip.py pulled at 0.2 m/s until a crack runs across its notch and it comes apart.
+"""Fracture of a shell through the case-file path (method.md 6.6-6.9): the built-in case
+notched-plate-tension, the notched strip of notched_strip.py pulled at 0.2 m/s until a crack runs
+across its notch and it comes apart.
 
 The closed form it is checked against: in uniaxial tension (eta = 1/3, R_nu = 1) a layer with plastic
 strain p carries the nominal stress s(p) = (1 - D(p)) (sigma_0 + H p), D = D_c (p - eps_s) / (eps_c -
@@ -48,7 +49,7 @@ def peak_force() -> float:
 @pytest.fixture(scope="module")
 def broken(tmp_path_factory):
     folder = tmp_path_factory.mktemp("notched")
-    case = load_case(strip.write_case(folder, f"{VELOCITY} m/s", "6 ms"))
+    case = load_case("notched-plate-tension")
     summary = run_case(case, folder / "run", quiet=True)
     arrays, scalars = load_checkpoint(folder / "run" / "checkpoint.h5")
     body = build_model(case).shells[0]
@@ -136,3 +137,37 @@ def test_frames_show_cracks_and_fragments(broken):
     assert np.array_equal(sp["cracked"].astype(bool), body.fracture.cracked)
     node = meshio.read(sorted(run.glob("frames/strip_nodes_*.vtu"))[-1]).point_data
     assert np.array_equal(node["fragment"], body.fracture.labels)
+
+
+def test_the_built_in_case_is_the_strip_of_the_helper(tmp_path):
+    """The built-in's mesh and case are those notched_strip.py writes (which the restart, contact and
+    regularisation tests vary): same nodes and triangles, same material, supports and end time."""
+    from sphfsi.shell.mesh import read_triangles
+
+    helper = strip.write_case(tmp_path, f"{VELOCITY} m/s", "6 ms")
+    built_in = load_case("notched-plate-tension")
+    X, triangles = read_triangles(built_in.shells[0].geometry.file, "file")
+    X_helper, triangles_helper = read_triangles(tmp_path / "strip.obj", "file")
+    assert np.array_equal(X, X_helper) and np.array_equal(triangles, triangles_helper)
+    written = load_case(helper)
+    assert built_in.shells[0].material == written.shells[0].material
+    for ours, theirs in zip(built_in.shells[0].supports, written.shells[0].supports, strict=True):
+        assert (ours.kind, ours.axes, ours.dofs, ours.velocity, ours.plane) == (
+            theirs.kind, theirs.axes, theirs.dofs, theirs.velocity, theirs.plane)
+        if ours.box is not None:  # the helper's band edges carry round-off: 1.5 L / 40
+            assert np.allclose(ours.box.min, theirs.box.min, rtol=0, atol=1e-15)
+            assert np.allclose(ours.box.max, theirs.box.max, rtol=0, atol=1e-15)
+    assert built_in.time.end == written.time.end
+
+
+def test_the_grip_reads_the_closed_form_peak_force(broken):
+    """The built-in's headline number: the grip's largest force (the supports' reaction on the pulled
+    band, a shell_reaction probe) within 3 % of the closed form (measured +1.6 %), and within 1 % of
+    the force from the pulled end's work rate."""
+    summary, history, _, _ = broken
+    results = summary["results"]
+    assert results["peak_force_reference"] == pytest.approx(peak_force(), rel=1e-4)
+    assert results["peak_force"] == pytest.approx(peak_force(), rel=0.03)
+    _, force = pulling_force(history)
+    assert results["peak_force"] == pytest.approx(force.max(), rel=0.01)
+    assert results["fragments"] == summary["fracture"]["strip"]["fragments"]

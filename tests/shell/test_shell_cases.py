@@ -39,6 +39,12 @@ BAD = [
                                                                    "normal = [1, 1, 0] }\n\n[[shells.loads]]"),
      "error: shells[0].supports[0].plane.normal: a symmetry plane needs an axis-aligned normal"),
     (PLATE.replace('shell = "plate"', 'shell = "roof"'), "error: probes[0].shell: no [[shells]] entry is named 'roof'"),
+    (PLATE.replace('kind = "shell_displacement"\nshell = "plate"\npoint = [0.4, 0.1, 0]',
+                   'kind = "shell_reaction"\nshell = "plate"'),
+     "error: probes[0].box: required for kind 'shell_reaction'"),
+    (PLATE.replace('kind = "shell_displacement"\nshell = "plate"\npoint = [0.4, 0.1, 0]',
+                   'kind = "shell_reaction"\nshell = "plate"\nbox = { min = [5, 5, 5], max = [6, 6, 6] }'),
+     "error: probes[0].box: selects no node"),
 ]
 
 

@@ -45,7 +45,7 @@ from sphfsi.case.fields import (
     quantity,
 )
 from sphfsi.case.rigid_schema import RigidBody, check_rigid_bodies
-from sphfsi.case.shell_schema import Shell, check_shells
+from sphfsi.case.shell_schema import Box, Shell, check_shells
 from sphfsi.errors import CaseError
 
 GRAVITY = 9.81  # m/s^2, standard default along the last axis in 2D and 3D
@@ -243,10 +243,14 @@ class Probe(Section):
     along the last axis is below ``height_max`` if given. ``wall_force``: the force (N) the fluid exerts
     on the wall named ``wall``. ``shell_displacement``: the displacement (m) of the node of the shell
     named ``shell`` nearest to ``point`` in the reference configuration, one column per component.
+    ``shell_reaction``: the force (N) that the supports of the shell named ``shell`` exert on its nodes
+    inside ``box`` (reference configuration), sum_I (f_int - f_ext)_I over the held translations, one
+    column per component: the load a testing machine's grip measures.
     """
 
     name: Annotated[str, Field(strict=True), AfterValidator(_probe_name)]
-    kind: Literal["pressure", "wall_pressure", "water_height", "front", "wall_force", "shell_displacement"]
+    kind: Literal["pressure", "wall_pressure", "water_height", "front", "wall_force", "shell_displacement",
+                  "shell_reaction"]
     point: LengthVector | None = None
     normal: NumberVector | None = None
     size: Annotated[float, quantity("[length]"), Field(ge=0)] | None = None
@@ -256,10 +260,11 @@ class Probe(Section):
     height_max: Length | None = None
     wall: Annotated[str, Field(strict=True)] | None = None
     shell: Annotated[str, Field(strict=True)] | None = None
+    box: Box | None = None
 
     def columns(self, dimension: int) -> tuple[str, ...]:
         """The history.csv column names of this probe: NAME, or NAME_x, NAME_y[, NAME_z] for a vector."""
-        if self.kind in ("wall_force", "shell_displacement"):
+        if self.kind in ("wall_force", "shell_displacement", "shell_reaction"):
             return tuple(f"{self.name}_{a}" for a in AXES[:dimension])
         return (self.name,)
 
@@ -547,6 +552,7 @@ _PROBE_FIELDS = {
     "front": (("axis",), ("direction", "height_max")),
     "wall_force": (("wall",), ()),
     "shell_displacement": (("shell", "point"), ()),
+    "shell_reaction": (("shell", "box"), ()),
 }
 
 
@@ -557,7 +563,7 @@ def _check_probes(case: Case) -> None:
     for i, probe in enumerate(case.probes):
         key = f"probes[{i}]"
         required, optional = _PROBE_FIELDS[probe.kind]
-        for field in ("point", "normal", "size", "shape", "axis", "direction", "height_max", "wall", "shell"):
+        for field in ("point", "normal", "size", "shape", "axis", "direction", "height_max", "wall", "shell", "box"):
             given = getattr(probe, field) is not None
             if field in required and not given:
                 raise CaseError(f"{key}.{field}", f"required for kind {probe.kind!r}")
@@ -575,10 +581,11 @@ def _check_probes(case: Case) -> None:
             raise CaseError(f"{key}.axis", f"{probe.axis!r} is not an axis in dimension {dim}")
         elif probe.kind == "wall_force" and probe.wall not in walls:
             raise CaseError(f"{key}.wall", f"no [[walls]] entry is named {probe.wall!r}")
-        elif probe.kind == "shell_displacement":
+        elif probe.kind in ("shell_displacement", "shell_reaction"):
             if probe.shell not in {s.name for s in case.shells}:
                 raise CaseError(f"{key}.shell", f"no [[shells]] entry is named {probe.shell!r}")
-            _check_length(f"{key}.point", probe.point, 3)
+            if probe.kind == "shell_displacement":
+                _check_length(f"{key}.point", probe.point, 3)
         for column in probe.columns(dim):
             if column in columns:
                 raise CaseError(f"{key}.name", f"history column {column!r} is written by {columns[column]} too")
@@ -628,6 +635,12 @@ def _check_results(case: Case) -> None:
         from sphfsi.leakage import COLUMNS as LEAKAGE_COLUMNS
 
         columns |= set(LEAKAGE_COLUMNS)
+    cracking = [s.name for s in case.shells
+                if s.material.plasticity is not None and s.material.damage is not None and s.material.damage.fracture]
+    if cracking:
+        from sphfsi.observers import FRACTURE_COLUMNS
+
+        columns |= {f"{name}_{q}" for name in cracking for q in FRACTURE_COLUMNS}
     loads = {f"{s.name}.{load.name}" for s in case.shells for load in s.loads}
     names = set()
     for i, result in enumerate(case.results):

@@ -35,7 +35,7 @@ from sphfsi.io.atomic import atomic_write_bytes
 PAGE = "index.html"
 PRESSURE_KINDS = ("pressure", "wall_pressure")
 PROBE_UNITS = {"pressure": "Pa", "wall_pressure": "Pa", "water_height": "m", "front": "m", "wall_force": "N",
-               "shell_displacement": "m"}
+               "shell_displacement": "m", "shell_reaction": "N"}
 
 
 def _figure(height: float = 3.2):
