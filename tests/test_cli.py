@@ -115,9 +115,8 @@ def test_cases_lists_the_builtins(capsys):
     assert [line.split()[0] for line in lines] == [
         "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "dam-break-elastic-obstacle", "dam-break-lobovsky",
         "dam-break-lobovsky-3d", "elastic-gate",
-        "hydrodynamic-ram", "hydrostatic-2d", "notched-plate-tension", "plate-perforation", "plate-vibration", "pressurised-tank",
-        "scordelis-lo-roof", "sphere-on-plate", "tank-impact",
-        "water-on-plate",
+        "hydrodynamic-ram", "hydrostatic-2d", "notched-plate-tension", "plate-perforation", "plate-vibration",
+        "pressurised-tank", "ring-expansion", "scordelis-lo-roof", "sphere-on-plate", "tank-impact", "water-on-plate",
     ]
     assert all(len(line.split()) > 1 for line in lines)
 

@@ -228,8 +228,11 @@ def _fracture_info(model: Model, case) -> dict[str, dict]:
                             axis=shape.axis, direction=shape.direction)
         v, _ = body.synchronised_velocities(model.clock)
         times = body.fracture.crack_time
+        counts = measures(body)
         info[body.name] = {
-            **measures(body),
+            **counts,
+            # the fragments of more than one node: the free nodes are fragments of their own
+            "pieces": int(counts["fragments"] - counts["free_nodes"]),
             "first_crack_time": float(times.min()) if times.size else None,
             "largest_fragments": fragments(body, v),
             "holes": holes(body, spans=spans),

@@ -14,7 +14,7 @@ BUILTIN = [
     "cantilever-roll-up", "dam-break-2d", "dam-break-3d", "dam-break-elastic-obstacle", "dam-break-lobovsky",
         "dam-break-lobovsky-3d", "elastic-gate",
     "hydrodynamic-ram", "hydrostatic-2d", "notched-plate-tension", "plate-perforation", "plate-vibration",
-    "pressurised-tank", "scordelis-lo-roof", "sphere-on-plate", "tank-impact", "water-on-plate",
+    "pressurised-tank", "ring-expansion", "scordelis-lo-roof", "sphere-on-plate", "tank-impact", "water-on-plate",
 ]
 VARIANTS = {"hydrodynamic-ram": "full", "tank-impact": "filled"}  # the built-ins with variants, and the one each runs by default
 

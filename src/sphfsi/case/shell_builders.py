@@ -110,8 +110,12 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
         ramp = Ramp(tuple(t for t, _ in load.ramp), tuple(r for _, r in load.ramp))
         loads.append(make_load(load.name, load.kind, load.value, mask, model.area, ramp))
     velocity = np.zeros((len(X), 3)) if shell.velocity is None else np.tile(np.asarray(shell.velocity), (len(X), 1))
+    if shell.radial_velocity is not None:
+        velocity += shell.radial_velocity * radial_directions(X, shell.geometry.base, shell.geometry.axis)
     velocity[fixed[:, :3]] = prescribed[fixed[:, :3]]
     state = initial_state(model, velocity)
+    if m.damage is not None and m.damage.initial_scatter > 0.0:
+        seed_defects(state, m.damage.initial_scatter, m.damage.seed)
     grav = np.zeros(3)
     grav[: len(gravity)] = gravity
     mirror = np.zeros((len(X), 3))
@@ -129,6 +133,25 @@ def build_shell(shell: Shell, key: str, gravity) -> ShellBody:
     if m.plasticity is not None and m.damage is not None and m.damage.fracture:
         body.fracture = make_fracture(model, surface.spacing, body.ties)
     return body
+
+
+def seed_defects(state, scatter: float, seed: int) -> None:
+    """Initial damage D = D_r, uniform in [0, ``scatter``] per stress point (the same through its
+    thickness), from the generator seeded by ``seed``: reproducible, whatever the thread count."""
+    from sphfsi.shell.layers import DAMAGE, DELAYED_DAMAGE
+
+    initial = np.random.default_rng(seed).uniform(0.0, scatter, state.sp_layers.shape[0])
+    state.sp_layers[:, :, DAMAGE] = initial[:, None]
+    state.sp_layers[:, :, DELAYED_DAMAGE] = initial[:, None]
+
+
+def radial_directions(X: np.ndarray, base, axis) -> np.ndarray:
+    """Unit vectors (Nn, 3) from the axis through ``base`` along ``axis`` to each node, normal to it."""
+    a = np.asarray(axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    offset = X - np.asarray(base, dtype=float)
+    radial = offset - np.outer(offset @ a, a)
+    return radial / np.linalg.norm(radial, axis=1)[:, None]
 
 
 def build_shells(case: Case) -> list[ShellBody]:

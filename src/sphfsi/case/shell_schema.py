@@ -41,6 +41,7 @@ from sphfsi.case.fields import (
     PositiveInt,
     PositiveLength,
     Section,
+    Speed,
     SpeedVector,
     invalid,
     quantity,
@@ -227,7 +228,11 @@ class Damage(Section):
     damage's ``delay_time`` tau_c (the inverse of the largest damage rate; 0: the local model) and
     ``delay_exponent`` a. A layer whose delayed damage reaches D_c fails: its stress is zero from then on.
     A stress point whose layers have all failed cracks (:mod:`sphfsi.fracture.topology`), unless
-    ``fracture = false``, which leaves failed points in place (damage without fracture)."""
+    ``fracture = false``, which leaves failed points in place (damage without fracture).
+    ``initial_scatter``: the largest initial damage of a stress point, drawn uniformly in
+    [0, initial_scatter] for each one with the generator seeded by ``seed`` (0: none). It stands for the
+    material's defects, which spread the strain at which points fail (Mott's picture of fragmentation):
+    without it a uniform shell under a uniform strain fails everywhere at once."""
 
     threshold_strain: Annotated[float, quantity("[]"), Field(ge=0)]
     rupture_strain: Annotated[float, quantity("[]"), Field(gt=0)]
@@ -235,12 +240,16 @@ class Damage(Section):
     delay_time: Annotated[float, quantity("[time]"), Field(ge=0)] = 0.0
     delay_exponent: Annotated[float, quantity("[]"), Field(gt=0)] = 10.0
     fracture: bool = True
+    initial_scatter: Annotated[float, quantity("[]"), Field(ge=0)] = 0.0
+    seed: Annotated[int, Field(strict=True, ge=0)] = 0
 
 
 class Material(Section):
     """Isotropic material: Young's modulus (Pa), Poisson's ratio in (-1, 0.5), density (kg/m^3); elastic,
     or elastic-plastic with ``plasticity``, and damaging with ``damage``. ``library`` names an entry of
-    :mod:`sphfsi.materials.library` that supplies every key not given beside it."""
+    :mod:`sphfsi.materials.library` that supplies every key not given beside it; a ``damage`` table
+    given beside it changes only the damage keys it names (its keys are all of one law), a
+    ``plasticity`` table replaces the entry's (another law has other keys)."""
 
     library: str | None = None
     young: Young
@@ -258,6 +267,8 @@ class Material(Section):
             for key in ("young", "poisson", "density", "plasticity", "damage"):
                 if key not in data and entry.get(key) is not None:
                     data[key] = entry[key]
+            if isinstance(data.get("damage"), dict) and entry.get("damage") is not None:
+                data["damage"] = {**entry["damage"], **data["damage"]}
         return data
 
     @field_validator("library")
@@ -328,6 +339,8 @@ class Shell(Section):
     thickness (Gauss or Gauss-Lobatto). ``damping`` (1/s): mass-proportional, for quasi-static runs by
     dynamic relaxation. ``hourglass``: coefficient beta of the hourglass control
     (:mod:`sphfsi.shell.hourglass`; 0 turns it off). ``velocity``: initial velocity (m/s) of every node.
+    ``radial_velocity``: an initial velocity (m/s) of a cylinder (or cylindrical panel) away from its
+    axis, the same speed at every node (a ring or tube set expanding), added to ``velocity``.
     """
 
     name: Name | None = None
@@ -342,6 +355,7 @@ class Shell(Section):
     damping: NonNegativeRate = 0.0
     hourglass: Annotated[float, quantity("[]"), Field(ge=0.0, le=5.0)] = 0.05
     velocity: SpeedVector | None = None
+    radial_velocity: Speed | None = None
     supports: tuple[Support, ...] = ()
     loads: tuple[Load, ...] = ()
 
@@ -462,10 +476,16 @@ def check_shells(shells, dimension: int) -> None:
             if getattr(shell.geometry, name, None) is not None:
                 _nonzero(f"{key}.geometry.{name}", getattr(shell.geometry, name))
         _three(f"{key}.velocity", shell.velocity)
+        if shell.radial_velocity is not None and shell.geometry.kind not in ("cylinder", "cylindrical_panel"):
+            raise CaseError(f"{key}.radial_velocity",
+                            f"needs a cylinder or cylindrical_panel geometry (its axis), got {shell.geometry.kind!r}")
         if shell.material.plasticity is not None:
             _check_plasticity(f"{key}.material.plasticity", shell.material.plasticity, shell.constitutive)
         damage = shell.material.damage
         if damage is not None:
+            if damage.initial_scatter >= damage.critical_damage:
+                raise CaseError(f"{key}.material.damage.initial_scatter",
+                                f"must be below critical_damage = {damage.critical_damage:g}, got {damage.initial_scatter:g}")
             if shell.material.plasticity is None:
                 raise CaseError(f"{key}.material.damage", "Lemaitre damage grows with plastic strain: give material.plasticity too")
             if damage.rupture_strain <= damage.threshold_strain:
