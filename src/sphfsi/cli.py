@@ -26,7 +26,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from sphfsi.errors import CaseError
+from sphfsi.errors import CaseError, InstabilityError
 
 DEFAULT_CASE = "tank-impact"
 # The resolved case that a run writes into its output folder; --restart reads it back.
@@ -231,6 +231,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         # One line, so that scripts and users see the key and the reason together.
         print("error: " + str(err).replace("\n", " "), file=sys.stderr)
         return 2
+    except InstabilityError as err:
+        print(f"error: unstable: {err} (its last state is in the output folder)", file=sys.stderr)
+        return 3
     return 0
 
 

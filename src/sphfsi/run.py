@@ -14,6 +14,7 @@ import time as wallclock
 from pathlib import Path
 
 from . import step
+from .stability import first_instability
 from .model import Model, body_masses, build_model, particle_counts, shell_info
 from .observers import (
     RIGID_ENERGY_KEYS,
@@ -97,6 +98,7 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
     started = wallclock.perf_counter()
     progress = None if quiet else Progress(model.end_time, model.name, model)
     interrupted = 0
+    unstable = None
     with _Interrupt() as interrupt:
         try:
             while True:
@@ -105,6 +107,13 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
                     history.flush()
                     checkpoints.write(model, scheduled)
                 dt = step.forces(model.bodies, clock, model.end_time, model.constraints)
+                unstable = first_instability(model, dt)
+                if unstable is not None:
+                    # the last state, as it is, for ParaView and the checkpoint, then stop
+                    history.flush()
+                    checkpoints.write(model, scheduled)
+                    frames.write(frames.next_index + frames.file_offset, model)
+                    break
                 if model.leakage is not None:
                     model.leakage.observe(model.particles, clock.time)
                 sample = history.due(clock, final)
@@ -124,6 +133,15 @@ def run_case(case, out_dir: Path, *, restart: bool = False, quiet: bool = False)
                 progress.close()
             history.close()
     elapsed = wallclock.perf_counter() - started
+    if unstable is not None:
+        from .io.summary import write_json
+
+        # a state gone non-finite has no meaningful measures: say where it broke and when
+        write_json(out_dir / "summary.json", {
+            "case": model.name, "completed": False, "unstable": str(unstable), "steps": clock.step,
+            "steps_this_run": clock.step - steps_at_start, "end_time": clock.time, "wall_time_s": elapsed,
+        })
+        raise unstable
     summary = _summary(case, model, monitor, history, initial_masses, interrupted, clock.step - steps_at_start, elapsed)
     if model.results:
         from .io.history import read_history

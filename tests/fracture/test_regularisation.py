@@ -80,6 +80,8 @@ def test_delayed_damage_converges_and_the_local_model_does_not(studies):
     assert relative_change(delayed, "time") < 0.10
     assert relative_change(local, "dissipated") > 0.10
     assert relative_change(local, "time") > 0.10
+    # the local model's pathological localisation: less dissipated at every refinement
+    assert all(a["dissipated"] > b["dissipated"] for a, b in zip(local, local[1:]))
 
 
 @pytest.mark.slow

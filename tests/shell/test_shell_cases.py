@@ -164,3 +164,29 @@ def test_a_mesh_file_becomes_a_shell(tmp_path):
     summary = run_case(case, tmp_path / "out", quiet=True)
     assert summary["probes"]["tip_z"] < 0.0
     assert summary["energy"]["max_relative_error"] < 1e-3
+
+
+def test_a_run_gone_unstable_stops_naming_where_and_writes_its_last_state(tmp_path, capsys, monkeypatch):
+    """The plate stepped at four times its stable step (the step is patched: no case input can ask
+    for that) blows up; the run stops at the first non-finite value with one line naming the shell,
+    the stress point or node and the criterion, exit status 3, and leaves its last state: the
+    checkpoint, a frame of it, history.csv up to it and a summary.json that says so."""
+    from sphfsi.shell import stepping
+
+    unpatched = stepping.stable_time_step
+    monkeypatch.setattr(stepping, "stable_time_step", lambda model: 4.0 * unpatched(model))
+    out = tmp_path / "out"
+    assert main(["run", str(write_case(tmp_path, PLATE)), "-o", str(out), "--quiet"]) == 3
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("error: unstable: shell 'plate', ")
+    assert "node" in lines[0] and "runs away at" in lines[0] and "plate wave speeds" in lines[0]
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["completed"] is False and summary["unstable"] in lines[0]
+    _, scalars = load_checkpoint(out / "checkpoint.h5")
+    assert scalars["step"] == summary["steps"] > 0
+    history = read_history(out / "history.csv")
+    assert history["step"][-1] <= summary["steps"]
+    assert sorted(out.glob("frames/plate_nodes_*.vtu"))
