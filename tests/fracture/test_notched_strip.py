@@ -171,3 +171,23 @@ def test_the_grip_reads_the_closed_form_peak_force(broken):
     _, force = pulling_force(history)
     assert results["peak_force"] == pytest.approx(force.max(), rel=0.01)
     assert results["fragments"] == summary["fracture"]["strip"]["fragments"]
+
+
+def test_the_stable_step_shrinks_with_the_rebuilt_shape_functions(broken):
+    """A crack's rebuilt supports are steeper, and stiffen the shell: Gershgorin's bound on the
+    membrane frequency, from the shape functions as they are (topology.membrane_frequency_bound), rises
+    and the step falls by the square root of the rise (to 0.82 of the intact step here). Before the
+    first crack the step is the intact one."""
+    from sphfsi.fracture.topology import membrane_frequency_bound
+    from sphfsi.shell.dynamics import stable_time_step
+
+    summary, history, body, _ = broken
+    fracture = body.fracture
+    factor = math.sqrt(fracture.intact_bound / membrane_frequency_bound(body.model))
+    assert fracture.step_factor == pytest.approx(factor, rel=1e-12)
+    assert 0.5 < fracture.step_factor < 0.95
+    intact = stable_time_step(body.model)
+    before = history["time"] < summary["fracture"]["strip"]["first_crack_time"]
+    assert np.all(history["dt"][before][1:] == pytest.approx(intact, rel=1e-12))
+    assert history["dt"][-1] == pytest.approx(intact * fracture.step_factor, rel=1e-12)
+    assert build_model(load_case("notched-plate-tension")).shells[0].fracture.step_factor == 1.0

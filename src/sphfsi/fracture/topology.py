@@ -103,6 +103,9 @@ class ShellFracture:
     status: np.ndarray | None = None  # (Ns,) int8 MLS status, ELIMINATED where cracked
     labels: np.ndarray | None = None  # (Nn,) fragment of each node, numbered by first node
     free: np.ndarray | None = None  # (Nn,) bool
+    # the stable step's factor after the rebuilds (membrane_frequency_bound), and the intact bound
+    step_factor: float = 1.0
+    intact_bound: float = 0.0
     _length: tuple = field(default=(-1, 0.0), repr=False)  # (cracks counted, length)
 
     @property
@@ -131,7 +134,47 @@ def make_fracture(model, spacing: float, ties=None) -> ShellFracture:
     fracture.transposed_position = np.empty_like(node_entries)
     fracture.transposed_position[node_entries] = np.arange(node_entries.shape[0])
     _relabel(model, fracture, ties)
+    fracture.intact_bound = membrane_frequency_bound(model)
     return fracture
+
+
+def membrane_frequency_bound(model) -> float:
+    """Gershgorin's bound on the squared largest frequency of the membrane stiffness, up to the factor
+    E' / rho, from the current shape functions: with K_IJ ~ sum_s w_s t E' grad phi_I . grad phi_J and
+    m_I = rho t A_I,
+
+        omega_max^2 <= max_I (E' / rho) (1 / A_I) sum_s w_s |grad phi_I(x_s)| sum_J |grad phi_J(x_s)|.
+
+    A crack's rebuild steepens the shape functions of the cut supports; the ratio of this bound to the
+    intact one is how much the stable step must shrink (:func:`update_step_factor`)."""
+    return _frequency_bound(model.indptr, model.nodes, model.dphi, model.active, model.weight, model.area)
+
+
+@njit(cache=True)
+def _frequency_bound(indptr, nodes, dphi, active, weight, area):
+    """max_I (1 / A_I) sum_s w_s |grad phi_I(x_s)| sum_J |grad phi_J(x_s)| over active stress points;
+    serial, so that the sums do not depend on the thread count."""
+    per_node = np.zeros(area.shape[0])
+    for s in range(indptr.shape[0] - 1):
+        if not active[s]:
+            continue
+        row_sum = 0.0
+        for e in range(indptr[s], indptr[s + 1]):
+            row_sum += math.hypot(dphi[e, 0], dphi[e, 1])
+        for e in range(indptr[s], indptr[s + 1]):
+            per_node[nodes[e]] += weight[s] * math.hypot(dphi[e, 0], dphi[e, 1]) * row_sum
+    bound = 0.0
+    for i in range(area.shape[0]):
+        if area[i] > 0.0:
+            bound = max(bound, per_node[i] / area[i])
+    return bound
+
+
+def update_step_factor(model, fracture: ShellFracture) -> None:
+    """The stable step's factor after a rebuild: sqrt(intact bound / bound now), at most 1, so that
+    an intact shell keeps its step and a cut support that stiffens the shell shortens it."""
+    bound = membrane_frequency_bound(model)
+    fracture.step_factor = min(1.0, math.sqrt(fracture.intact_bound / bound)) if bound > 0.0 else 1.0
 
 
 def newly_cracked(fracture: ShellFracture, sp_layers: np.ndarray) -> np.ndarray:
@@ -332,6 +375,7 @@ def crack(body, time: float):
     state.sp_stress[gone] = 0.0
     _update_transposed(model, fracture, rows)
     _relabel(model, fracture, body.ties)
+    update_step_factor(model, fracture)
 
     forces = body.forces_now
     forces.strain_energy -= math.fsum(released)
@@ -389,6 +433,7 @@ def restore(body) -> None:
                         model.J0_inverse, rows[status == ACTIVE])
     _update_transposed(model, fracture, rows)
     _relabel(model, fracture, body.ties)
+    update_step_factor(model, fracture)
     if model.hourglass is not None:
         control = model.hourglass
         off = fracture.hourglass_off.copy()

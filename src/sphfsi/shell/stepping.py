@@ -125,7 +125,8 @@ class ShellBody:
         state.external_work += 0.5 * clock.dt_previous * _power(self, state.v, state.omega, self._closing_force())
         if self._held_everywhere:
             return math.inf  # nothing moves but by the supports' prescribed velocity: no wave to resolve
-        return stable_time_step(model)
+        # a crack's rebuilt shape functions can stiffen the shell (sphfsi.fracture.topology)
+        return stable_time_step(model) * (self.fracture.step_factor if self.fracture is not None else 1.0)
 
     def acceleration(self) -> np.ndarray:
         """(f_ext - f) / m at t^n (m/s^2, (Nn, 3)), from :meth:`forces`."""
