@@ -25,6 +25,9 @@ from sphfsi.particles import FLUID
 from sphfsi.results import arrival_time, time_mean, window
 from sphfsi.run import run_case
 
+# the built-in run to t* = 5.5 takes about a minute on 2 cores: a long validation, run by pytest -m slow
+pytestmark = pytest.mark.slow
+
 H, G, RHO = 0.3, 9.81, 1000.0
 TIME_SCALE = np.sqrt(G / H)
 PRESSURE_SCALE = RHO * G * H
