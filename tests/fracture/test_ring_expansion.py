@@ -7,8 +7,8 @@ while the strain sweeps through the spread of fracture strains, so that their nu
 strain rate eps_dot. Grady 1982 (J. Appl. Phys. 53, 322), balancing the local kinetic energy against
 the fracture energy, gives eps_dot^(2/3). The ring's count, fitted as N ~ eps_dot^k over 300, 450 and
 600 m/s with eps_dot the ring's expansion rate when it first cracks (its radial speed, from its kinetic
-energy, over its radius), must lie between the two: 2/3 - 0.1 <= k <= 1 + 0.1 (measured k = 0.94, and
-12, 22 and 30 pieces). The count converges with the cells: at twice the resolution the ring at 400 m/s
+energy, over its radius), must lie between the two: 2/3 - 0.1 <= k <= 1 + 0.1 (measured k = 1.03, and
+11, 22 and 30 pieces). The count converges with the cells: at twice the resolution the ring at 400 m/s
 breaks into 21 pieces against 19 (slow test, within 15 %).
 """
 

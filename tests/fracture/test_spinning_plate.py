@@ -7,9 +7,9 @@ conservation test).
   no mass and gives no impulse.
 * Burst: a free square aluminium plate (40 mm, 1 mm, 16 x 16 cells, Al 6061-T6 with seeded defects)
   set spinning about its normal at 50 000 rad/s (1400 m/s at its corners) is torn apart by its own
-  centrifugal stress within 60 us: 7 pieces and 176 free nodes after 400 steps (93 us). Through the
+  centrifugal stress within 60 us: 6 pieces and 177 free nodes after 400 steps (76 us). Through the
   whole fragmentation the energy budget (kinetic + strain + plastic + damage + fracture + hourglass)
-  stays within 2 % of the initial kinetic energy (measured 2.9e-5; 137 J of the 1474 J went into
+  stays within 2 % of the initial kinetic energy (measured 2.0e-5; 137 J of the 1474 J went into
   plastic work), its mass never changes and its momentum stays zero to round-off.
 """
 
