@@ -401,3 +401,17 @@ def test_restart_that_extends_the_end_time_goes_on_writing_frames(tmp_path):
     assert len(set(files)) == len(files) == 4
     assert np.all(np.diff(times) > 0.0)
     assert times[-1] >= 0.1
+
+
+def test_rigid_boundary_restart(tmp_path):
+    """A sphere with boundary particles shot into water (tests/rigid/test_rigid_boundary.py), 60 steps
+    split at 25 while it pushes the water: the fluid's force and impulse on it, the boundary's
+    compression work, the contact's work and every other output are bitwise the straight run's."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent / "rigid"))
+    from test_rigid_boundary import BARE_SPHERE
+
+    outputs = split_run(tmp_path, "hydrodynamic-ram", [*BARE_SPHERE, "output.frames=2"], steps=60, split=25)
+    assert_same_outputs(*outputs)
+    history = read_history(outputs[0] / "history.csv")
+    assert history["sphere_fluid_fx"][history["step"] <= 25][-1] > 0.0
+    assert history["energy_boundary"][-1] > 0.0

@@ -137,6 +137,11 @@ def build_model(case) -> Model:
     rigids = _rigid_bodies(case)
     if particles is not None and rigids:
         particles = outside_rigid_bodies(particles, rigids, 0.5 * dx)
+    boundary = _rigid_boundary(case, rigids, dx, h)
+    if boundary is not None:
+        rows = boundary.particles(fluid.density, fluid.sound_speed, body=len(bodies) + 1)  # ghosts: len(bodies)
+        particles = ParticleSet.concatenate([particles, rows])
+        boundary.attach(particles)
     completion = None
     if particles is not None and shells and np.any(particles.kind == FLUID) and fluid.shell_completion:
         completion = ShellCompletion(shells, dx, h, mirror_images=not case.symmetry)
@@ -144,6 +149,8 @@ def build_model(case) -> Model:
         particles = ParticleSet.concatenate([particles, ghosts])
         completion.attach(particles)
     fluid_body = FluidBody(FluidState(particles), params) if particles is not None else None
+    if boundary is not None:
+        fluid_body.boundary = boundary
     contact = []
     shape_functions = [(spec.h_over_spacing * body.surface.spacing, spec.mls_order)
                        for spec, body in zip(case.shells, shells)]
@@ -156,6 +163,7 @@ def build_model(case) -> Model:
     if rigids:
         has_fluid = fluid_body is not None and bool(np.any(particles.kind == FLUID))
         contact.append(RigidContact(rigids, shells, shape_functions, fluid_body if has_fluid else None, 0.5 * dx))
+        contact[-1].boundary = boundary
     if any(shell.fracture is not None for shell in shells):
         contact.append(FragmentContact(shells))
     if (fluid is not None and fluid.wall_contact and fluid_body is not None and np.any(particles.kind == FLUID)
@@ -251,8 +259,23 @@ def _rigid_bodies(case) -> list:
             inertia=inertia, x=center, q=q, v=np.asarray(spec.velocity, float),
             omega=np.asarray(spec.angular_velocity, float), motion=spec.motion,
             gravity=np.asarray(case.physics.gravity, float), vertices=vertices, triangles=triangles,
+            fluid_boundary=spec.fluid_boundary,
         ))
     return rigids
+
+
+def _rigid_boundary(case, rigids, dx: float, h: float):
+    """The boundary particles of the rigid bodies with ``fluid_boundary`` (sphfsi.rigid.boundary), or
+    None: a lattice of ``boundary_spacing`` (default dx / 2) within the kernel support 2h of the surface."""
+    from .rigid.boundary import RigidBoundary
+
+    chosen = [(rigid, spec.boundary_spacing or 0.5 * dx)
+              for rigid, spec in zip(rigids, case.rigid_bodies) if spec.fluid_boundary]
+    if not chosen or not case.blocks:
+        for rigid in rigids:
+            rigid.fluid_boundary = False
+        return None
+    return RigidBoundary([r for r, _ in chosen], [s for _, s in chosen], depth=2.0 * h)
 
 
 def _rigid_mesh(spec, key: str):

@@ -35,10 +35,11 @@ ENERGY_COLUMNS = [
     "energy_dissipated",
     "energy_diffused",
     "energy_wall_work",
+    "energy_boundary",
     "energy_total",
     "energy_relative_error",
 ]
-FLUID_ENERGY_KEYS = ["kinetic", "internal", "potential", "dissipated", "diffused", "wall_work"]
+FLUID_ENERGY_KEYS = ["kinetic", "internal", "potential", "dissipated", "diffused", "wall_work", "boundary"]
 SHELL_ENERGY_KEYS = ["kinetic", "strain", "plastic", "damage", "fracture", "hourglass", "damped", "external_work"]
 SHELL_ENERGY_COLUMNS = [f"energy_shell_{key}" for key in SHELL_ENERGY_KEYS]
 RIGID_ENERGY_KEYS = ["kinetic", "potential", "driven_work"]
@@ -147,6 +148,8 @@ class History:
             energy_columns = energy_columns + ["energy_contact"]
             self.contact_columns = [name for c in contacts for name in c.columns()]
         self.rigid_columns = [f"{body.name}_{q}{c}" for body in model.rigids for q in ("", "v") for c in "xyz"]
+        self.rigid_columns += [f"{body.name}_fluid_{q}{c}" for body in model.rigids if body.fluid_boundary
+                               for q in ("f", "impulse_") for c in "xyz"]
         self.leakage_columns = LEAKAGE_COLUMNS if model.leakage is not None else []
         self.fracture_columns = [f"{body.name}_{q}" for body in model.shells if body.fracture is not None
                                  for q in FRACTURE_COLUMNS]
@@ -174,6 +177,9 @@ class History:
             row += [energy["contact"]] + [value for c in contacts for value in c.values()]
         for body in model.rigids:
             row += [*map(float, body.x), *map(float, body.synchronised_velocity(model.clock))]
+        for body in model.rigids:
+            if body.fluid_boundary:
+                row += [*map(float, body.fluid_force), *map(float, body.fluid_impulse)]
         if model.leakage is not None:
             row += model.leakage.sample(model.clock.time)
         for body in model.shells:
@@ -235,6 +241,7 @@ def _probe_values(model: Model) -> list[float]:
             wall_particle_forces(
                 ps.x, ps.v, ps.rho, ps.p, ps.m, ps.c0, ps.kind, ws.v_mirror, ws.v_ghost, nb.neighbours, nb.counts,
                 params.h, params.alpha, params.beta, params.viscosity, ws.wall_force, ws.screened, ws.blocked,
+                ws.wall_viscous,
             )
         wall_force = ws.wall_force
     ps = model.fluid.ws.extended if model.fluid is not None else model.particles

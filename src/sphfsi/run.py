@@ -202,6 +202,7 @@ def _summary(case, model: Model, monitor: EnergyMonitor, history: History, initi
             "dissipated_viscous": energy["dissipated"],
             "diffused_delta_sph": energy["diffused"],
             "wall_work": energy["wall_work"],
+            "boundary_compression": energy["boundary"],
             **{f"shell_{key}": energy[f"shell_{key}"] for key in SHELL_KEYS if model.shells},
             **{f"rigid_{key}": energy[f"rigid_{key}"] for key in RIGID_ENERGY_KEYS if model.rigids},
             **({"contact": energy["contact"]} if "contact" in energy else {}),

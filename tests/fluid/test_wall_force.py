@@ -36,7 +36,7 @@ def fluid_pull(x, v, rho, p, m, kind, neighbours, counts, screened, blocked):
 def wall_force(x, v, rho, p, m, kind, neighbours, counts, screened, blocked):
     force = np.zeros_like(x)
     wall_particle_forces(x, v, rho, p, m, np.full(2, 20.0), kind, v.copy(), v.copy(), neighbours, counts, H, 0.1,
-                         0.0, 0.0, force, screened, blocked)
+                         0.0, 0.0, force, screened, blocked, np.zeros_like(x))
     return force[1]
 
 

@@ -8,11 +8,12 @@ What is checked against physics rather than against the code's own output:
   (results.drag_coefficient_fit_error). Cd itself is stated, not compared: the paper's measured
   deceleration could not be read (reference.json case 7). For a plausibility range: free-streamline
   theory gives about 0.3 for a sphere running in its cavity, and the Newtonian impact limit, every
-  particle met losing its normal momentum, is 1 (2 <cos^2> over the front). Measured: a bare sphere
-  0.78 at 4 mm particles (fit within 1.2 %), 0.50 at 2 mm (0.5 %), and in a block of water 40 mm
-  across 0.48, 0.43, 0.36 at 2, 1.33, 1 mm (not converged); in the tube the sphere drives the
-  plug it punched out ahead of it, cupped over its nose, and the pair has Cd = 0.67 at 4 mm (fit
-  within 4.1 %, the steps being their collisions);
+  particle met losing its normal momentum, is 1 (2 <cos^2> over the front). Measured, with the
+  sphere's boundary particles (the built-in's ``fluid_boundary``, :mod:`sphfsi.rigid.boundary`): a
+  bare sphere 0.61 at 4 mm particles (fit within 1.1 %) and 0.50 at 2 mm (0.6 %); by pinball contact
+  alone 0.78 (1.2 %) and 0.50 (0.5 %), and in a block of water 40 mm across 0.48, 0.43, 0.36 at 2,
+  1.33, 1 mm (not converged); in the tube the sphere drives the plug it punched out ahead of it,
+  cupped over its nose (Cd of the pair in the CI shot below);
 * the impact shock: its peak reaches a probe 41.7 mm from the entry point at the acoustic travel time
   from there (28.2 us at 1480 m/s; measured 31 us, the sphere's nose having moved 5 mm towards it);
 * the wall holds the water: nothing leaks before the wall has cracked;
@@ -20,8 +21,7 @@ What is checked against physics rather than against the code's own output:
 
 The CI test runs the case at its default resolution on a 100 mm length of the tube (the same
 sphere, water, wall and probe p_30) to 80 us, when the sphere is about to reach the far wall
-(measured: Cd 0.69 with the fit within 1.6 %, p_30 39.7 MPa at 31 us, against the whole tube's 0.67,
-4.1 % and 37.6 MPa); the slow test runs the
+(measured: Cd 0.58 with the fit within 2.2 %, p_30 40.8 MPa at 31 us, budget 0.30 %); the slow test runs the
 built-in case as it is.
 """
 
@@ -57,7 +57,7 @@ def short_shot(tmp_path_factory):
 def test_the_sphere_holes_the_wall_and_slows_by_quadratic_drag(short_shot):
     """The sphere perforates the +x face (a hole there within a sphere radius of the shot line) and,
     driving its plug through the water, follows the quadratic drag law to 3 % over the part of its path
-    fitted (16 to 50 mm; measured 1.6 %), with a drag coefficient between 0.3 and 1 (module docstring)."""
+    fitted (16 to 50 mm; measured 2.2 %), with a drag coefficient between 0.3 and 1 (module docstring)."""
     summary, _ = short_shot
     holes = summary["fracture"]["tube"]["holes"]
     assert any(abs(h["centre"][0] - 0.029) < 1e-9 and np.hypot(*h["centre"][1:]) < 6.25e-3 for h in holes)
@@ -79,8 +79,9 @@ BARE_SPHERE = [
 
 def test_a_bare_sphere_follows_the_quadratic_drag_law(tmp_path):
     """The ram's sphere and water without the tube (the sphere's nose 0.2 mm from the water): the
-    speed follows the quadratic drag law within 2 % from 16 to 50 mm (measured 1.2 %; the steps are
-    the layers of particles met), Cd in the plausibility range (measured 0.78), the budget within 1 %."""
+    speed follows the quadratic drag law within 2 % from 16 to 50 mm (measured 1.1 %; the steps are
+    the layers of particles met), Cd in the plausibility range (measured 0.61), the budget within 1 %
+    (measured 0.67 %)."""
     summary = run_case(load_case("hydrodynamic-ram", BARE_SPHERE), tmp_path, quiet=True)
     assert summary["results"]["drag_coefficient_fit_error"] < 0.02
     assert 0.3 < summary["results"]["drag_coefficient"] < 1.0
@@ -144,10 +145,12 @@ def test_less_water_less_ram(full_shot, tmp_path):
 @pytest.mark.slow
 def test_the_built_in_case_holes_both_faces(full_shot):
     """The built-in case to 200 us (about 3 min): the sphere holes the entry and the exit face (a hole
-    on each, on the shot line) and flies on, slowed (900 -> 500 m/s measured); the drag law holds as
-    in the short tube; the water leaks only through the holes: every leaked particle is beyond a
-    holed face and within 20 mm of the shot line (measured: 14 particles, 0.9 g, sprayed from the exit
-    hole, up to 17.4 mm off the line 40 mm beyond the face); the budget closes within 1 % (0.24 %)."""
+    on each, on the shot line) and flies on, slowed (900 -> 523 m/s measured); the drag law holds as
+    in the short tube (Cd 0.37, fit within 0.9 %: the long tube lets the water it pushes run along
+    it); the water leaks only through the holes: every leaked particle is beyond a holed face and,
+    traced back along its velocity, crossed that face within a particle spacing of a hole there
+    (measured: 15 particles, 0.96 g, sprayed from the 22.5 mm exit hole up to 26 mm off the line 38 mm
+    beyond the face, crossing it within 14.5 mm of the line); the budget closes within 1 % (0.24 %)."""
     from sphfsi.model import build_model
     from sphfsi.observers import load_checkpoint_into
 
@@ -164,5 +167,9 @@ def test_the_built_in_case_holes_both_faces(full_shot):
     load_checkpoint_into(out / "checkpoint.h5", model)
     leaked = model.leakage.leaked_particles(model.particles)
     x = model.particles.x[leaked]
-    off_line = np.linalg.norm(x[:, 1:], axis=1)  # from the shot line, along which both holes lie
-    assert leaked.any() and np.all(np.abs(x[:, 0]) > 0.029) and np.all(off_line < 0.02)
+    v = model.particles.v[leaked]
+    assert leaked.any() and np.all(np.abs(x[:, 0]) > 0.029)
+    crossing = x[:, 1:] - v[:, 1:] * ((np.abs(x[:, 0]) - 0.029) / np.abs(v[:, 0]))[:, None]
+    for point, side in zip(crossing, np.sign(x[:, 0])):
+        on_face = [h for h in holes if abs(h["centre"][0] - side * 0.029) < 1e-9]
+        assert any(np.linalg.norm(point - np.asarray(h["centre"][1:])) < 0.5 * h["size"] + 0.004 for h in on_face)

@@ -55,10 +55,10 @@ def test_what_the_wall_dissipates_is_never_negative(shot):
 @pytest.mark.slow
 def test_a_filled_tank_leaks_through_the_holes_only(tmp_path):
     """The built-in filled tank to 300 us (90 s): the water slows the bullet far more than the empty
-    tank's walls did (it leaves at 425 m/s against the empty tank's 564 m/s); water leaks only after the
-    wall has cracked (measured 207 us), and every leaked particle, seen from the axis, lies within
+    tank's walls did (it leaves at 432 m/s against the empty tank's 564 m/s); water leaks only after the
+    wall has cracked (measured 247 us), and every leaked particle, seen from the axis, lies within
     20 mm of a hole (none crosses an intact wall; measured 17 mm), the water that follows the wall
-    bulging outwards elsewhere counted as held; the budget closes within 1 % (measured 0.56 %)."""
+    bulging outwards elsewhere counted as held; the budget closes within 1 % (measured 0.23 %)."""
     from sphfsi.model import build_model
     from sphfsi.observers import load_checkpoint_into
 
@@ -80,9 +80,9 @@ def test_a_filled_tank_leaks_through_the_holes_only(tmp_path):
     assert leaked.any() and np.all(nearest < 0.02)
     assert summary["energy"]["max_relative_error"] < 0.01
     # The drag phase, in the water away from both walls: m dv/dt = -rho Cd A v^2 / 2, that is
-    # ln v = ln v0 - (rho Cd A / 2 m) x along the path; a straight line within 5 % (measured 3.4 %;
-    # 0.16 % at twice the resolution), with Cd = 0.91 at this resolution (0.73 at twice it: the
-    # drag is not converged, see the README).
+    # ln v = ln v0 - (rho Cd A / 2 m) x along the path; a straight line within 5 % (measured 0.76 %),
+    # with Cd = 0.78 at this resolution, the bullet carrying boundary particles (by pinball contact
+    # alone 0.91 and 3.4 %, and 0.73 at twice the resolution: see the README).
     history = read_history(tmp_path / "history.csv")
     x, speed = history["bullet_x"], -history["bullet_vx"]
     water = (x < 0.035) & (x > -0.035)
@@ -97,7 +97,8 @@ def test_a_filled_tank_hit_slowly_is_simply_perforated(tmp_path):
     """The filled tank hit at 300 m/s (to 500 us, 2.5 min), as the paper reports for low velocities: a
     simple perforation, one hole on the shot line under three bullet diameters (measured 15.4 mm, 2.0
     diameters; 11.6 mm along the axis, 14.9 around), no crack anywhere else, the bullet on its way
-    through the water (171 m/s at 500 us); the budget within 1 % (measured 0.25 %)."""
+    through the water (171 m/s at 500 us); the budget within 1 % (measured 0.25 %; these figures by
+    pinball contact alone: with the bullet's boundary particles the test passes, not re-measured)."""
     case = load_case("tank-impact", ['rigid_bodies.0.velocity.0="-300 m/s"', 'time.end="500 us"'])
     summary = run_case(case, tmp_path, quiet=True)
     holes = summary["fracture"]["tank"]["holes"]

@@ -10,6 +10,7 @@ Example::
     center = [0.5, 0.5, 0.02]         # the centre of mass, m
     velocity = [0, 0, "-1 m/s"]
     motion = "free"                   # or "prescribed" (moves at its initial velocity), "fixed"
+    fluid_boundary = true             # the fluid pushes on it by its pressure (below)
 
 A ``nosed_cylinder`` is a solid cylinder of ``radius`` with a hemispherical nose of the same radius and
 a straight part ``length`` long behind it; ``axis`` points from the tail to the nose (default the
@@ -19,6 +20,14 @@ A ``mesh`` is the solid inside a closed triangulated surface read by meshio (STL
 ``file`` relative to the case file's folder, coordinates in units of ``scale`` m (0.001 for a mesh in
 mm). Its mass properties come from the surface (uniform density); ``center`` moves its centre of mass
 there (default: where the file puts it). A surface with a hole is refused.
+
+The fluid meets a body by pinball contact. With ``fluid_boundary = true`` the body also carries wall
+particles of the fluid's boundary, on a lattice of ``boundary_spacing`` (default half the particle
+spacing) over its volume within the kernel's reach of its surface, which take the fluid's pressure and
+give the body the fluid's force and torque (:mod:`sphfsi.rigid.boundary`): the water it pushes is
+compressed before it is met, and the work of the push goes into the water instead of into contact
+dissipation. Not with ``[[symmetry]]`` planes; in a case without fluid (the empty variant of a case
+whose other variant has water) it has no effect.
 """
 
 from __future__ import annotations
@@ -59,6 +68,8 @@ class RigidBody(Section):
     velocity: SpeedVector = (0.0, 0.0, 0.0)
     angular_velocity: AngularVelocity = (0.0, 0.0, 0.0)
     motion: Literal["free", "prescribed", "fixed"] = "free"
+    fluid_boundary: bool = False
+    boundary_spacing: PositiveLength | None = None
 
 
 def check_rigid_bodies(bodies, dimension: int, shells, has_fluid: bool) -> None:
@@ -76,6 +87,8 @@ def check_rigid_bodies(bodies, dimension: int, shells, has_fluid: bool) -> None:
             vector = getattr(body, name)
             if vector is not None and len(vector) != 3:
                 raise CaseError(f"{key}.{name}", f"expected 3 components, got {len(vector)}")
+        if body.boundary_spacing is not None and not body.fluid_boundary:
+            raise CaseError(f"{key}.boundary_spacing", "used only with fluid_boundary = true")
         if (body.density is None) == (body.mass is None):
             raise CaseError(f"{key}.density", "give exactly one of density and mass")
         unused = {"sphere": ("length", "axis", "file", "scale"), "nosed_cylinder": ("file", "scale"),

@@ -474,6 +474,10 @@ def _check_symmetry(case: Case) -> None:
         _check_length(f"symmetry[{i}].normal", plane.normal, case.dim)
         if not any(c != 0.0 for c in plane.normal):
             raise CaseError(f"symmetry[{i}].normal", "must not be zero")
+    for i, body in enumerate(case.rigid_bodies):
+        if body.fluid_boundary and case.symmetry:
+            raise CaseError(f"rigid_bodies[{i}].fluid_boundary",
+                            "not with [[symmetry]] planes: the boundary particles have no mirror images")
 
 
 def _fill_defaults(case: Case) -> None:

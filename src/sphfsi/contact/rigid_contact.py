@@ -42,6 +42,7 @@ import numpy as np
 from numba import njit
 
 from ..particles import GHOST, WALL
+from ..rigid.boundary import PINBALL_FRACTION
 from ..rigid.mesh_shape import mesh_signed_distance
 from ..rigid.shapes import MESH, signed_distance
 from .pgs import impulse_work, projected_gauss_seidel_rigid, tightest_first, warm_start
@@ -108,6 +109,7 @@ class RigidContact:
         self.cracks_followed = [0] * len(self.shells)  # per shell, the cracks its surface points know of
         self.fluid = fluid
         self.sphere_radius = sphere_radius
+        self.boundary = None  # sphfsi.rigid.boundary.RigidBoundary, where bodies carry boundary particles
         self.offsets = np.cumsum([0] + [s.n_nodes for s in self.shells])
         self.n_nodes = int(self.offsets[-1])
         if self.shells:
@@ -248,18 +250,26 @@ class RigidContact:
             offset = ps.x - rigid.x
             near |= np.einsum("ij,ij->i", offset, offset) <= reach * reach
         near &= ps.kind != GHOST  # a shell's kernel completion is no solid: the body meets the shell itself
+        if self.boundary is not None:  # the bodies' own boundary particles (sphfsi.rigid.boundary)
+            near &= ~self.boundary.mask(ps)
         return np.flatnonzero(near)
 
     def _rows(self, x_points, v_points, radius, dt):
         """The active rows, tightest first: point, body, normal, lever, target, gap."""
         parts = []
+        held_off = self.boundary.rigids if self.boundary is not None else []
         for r, rigid in enumerate(self.rigids):
             reach = rigid.bounding_radius + float(radius.max(initial=0.0)) + self.margin
+            if any(rigid is other for other in held_off):
+                radius_r = radius.copy()
+                radius_r[self.n_nodes:] *= PINBALL_FRACTION
+            else:
+                radius_r = radius
             offset = x_points - rigid.x
             near = np.flatnonzero(np.einsum("ij,ij->i", offset, offset) <= reach * reach)
             gap, normal, lever = np.empty(near.size), np.empty((near.size, 3)), np.empty((near.size, 3))
             _body_gaps(x_points, near, rigid.x, rigid.rotation(), rigid.shape, rigid.radius, rigid.length,
-                       rigid.nose, rigid.vertices, rigid.triangles, radius, gap, normal, lever)
+                       rigid.nose, rigid.vertices, rigid.triangles, radius_r, gap, normal, lever)
             body_speed = rigid.v + np.cross(rigid.omega, lever)
             w_star = np.einsum("ij,ij->i", normal, v_points[near] - body_speed)
             active = (gap <= 0.0) | (gap + dt * w_star <= 0.0)
@@ -290,7 +300,7 @@ class RigidContact:
         for r, rigid in enumerate(self.rigids):
             if not rigid.free:
                 continue
-            v_old = V_star[r] - dt_kick * rigid.gravity
+            v_old = V_star[r] - dt_kick * rigid.acceleration()
             total -= rigid.mass * float((V[r] - V_star[r]) @ (0.5 * (v_old + V[r])))
             rotation = rigid.rotation()
             inertia = rotation @ rigid.inertia @ rotation.T

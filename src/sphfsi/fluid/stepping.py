@@ -86,6 +86,7 @@ class FluidState:
     dissipated: float = 0.0
     wall_work: float = 0.0
     diffused: float = 0.0
+    boundary: float = 0.0  # compression work stored in the rigid bodies' boundary particles (sphfsi.rigid.boundary)
 
 
 @dataclass
@@ -109,6 +110,7 @@ class Workspace:
     pressure_term: np.ndarray
     volume: np.ndarray
     wall_force: np.ndarray
+    wall_viscous: np.ndarray  # the viscous part of wall_force
     fluid_mask: np.ndarray
     moving_walls: bool
     images: MirrorImages | None = None
@@ -119,11 +121,14 @@ class Workspace:
     screened: np.ndarray | None = None  # (N,) and (N, capacity): the pairs the shells screen, this step
     blocked: np.ndarray | None = None
     power_walls: float = 0.0
+    # sum_b f_visc,b . v_b over the rigid bodies' boundary particles: with the fluid's own viscous power
+    # sum_i f_visc,i . v_i, the power of the viscous pair forces on the relative motion, -(dissipation)
+    power_boundary_viscous: float = 0.0
     timings: dict = field(default_factory=dict)
 
 
 _PER_PARTICLE = ("signal", "drho", "drho_diffusion", "scratch", "pressure_term", "volume")
-_PER_PARTICLE_VECTOR = ("accel", "accel_viscous", "grad_rho", "v_mirror", "v_ghost", "wall_force")
+_PER_PARTICLE_VECTOR = ("accel", "accel_viscous", "grad_rho", "v_mirror", "v_ghost", "wall_force", "wall_viscous")
 
 
 def _fit(ws: Workspace, n: int) -> None:
@@ -173,6 +178,7 @@ def make_workspace(state: FluidState, params: FluidParameters) -> Workspace:
         pressure_term=np.zeros(n),
         volume=np.zeros(n),
         wall_force=np.zeros((n, dim)),
+        wall_viscous=np.zeros((n, dim)),
         fluid_mask=ps.kind == FLUID,
         moving_walls=bool(np.any(ps.v[walls] != 0.0)) if walls.any() else False,
         images=images,
@@ -182,14 +188,16 @@ def make_workspace(state: FluidState, params: FluidParameters) -> Workspace:
 
 
 def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, clock, screen=None,
-                   completion=None) -> float:
+                   completion=None, boundary=None) -> float:
     """Phases 1-4 at t^n = ``clock.time``: neighbours, pressures, accelerations a^n; returns the fluid's
     stable step (s), at most 10 % above the last one. ``screen`` (:class:`sphfsi.contact.screen.ShellScreen`)
     removes the pairs across shells from every pair sum; ``completion``
     (:class:`sphfsi.contact.completion.ShellCompletion`) moves the shells' ghost particles to the shells
     first and afterwards hands the fluid's forces on them to the shells as their coupled loads (so the
-    fluid must compute its forces before the shells do theirs). With symmetry planes the pair sums run
-    over the particles and their mirror images, refreshed from their sources between the passes."""
+    fluid must compute its forces before the shells do theirs); ``boundary``
+    (:class:`sphfsi.rigid.boundary.RigidBoundary`) likewise places the rigid bodies' boundary particles
+    and hands them the fluid's force and torque. With symmetry planes the pair sums run over the
+    particles and their mirror images, refreshed from their sources between the passes."""
     images = ws.images
     if params.reorder_every and clock.step % params.reorder_every == 0:
         state.particles = state.particles.permuted(cell_order(state.particles.x, ws.grid))
@@ -204,6 +212,8 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
     ps = state.particles
     if completion is not None:
         completion.place(ps)
+    if boundary is not None:
+        boundary.place(ps)
     if images is not None:
         images.refresh_motion()
     ext = ws.extended
@@ -259,14 +269,20 @@ def compute_forces(state: FluidState, params: FluidParameters, ws: Workspace, cl
     if clock.dt_previous > 0.0:
         dt = min(dt, GROWTH_LIMIT * clock.dt_previous)
     ws.power_walls = 0.0
-    if ws.moving_walls or completion is not None:
+    if ws.moving_walls or completion is not None or boundary is not None:
         wall_particle_forces(
             ext.x, ext.v, ext.rho, ext.p, ext.m, ext.c0, ext.kind, ws.v_mirror, ws.v_ghost, nb, counts, params.h,
-            params.alpha, params.beta, params.viscosity, ws.wall_force, screened, blocked,
+            params.alpha, params.beta, params.viscosity, ws.wall_force, screened, blocked, ws.wall_viscous,
         )
         ws.power_walls = -_wall_power(ws.wall_force, ext.v, ext.kind)
         if completion is not None:
             completion.transfer(ws.wall_force)
+        if boundary is not None:
+            # the bodies' kinetic energy pays for this work: an exchange inside the budget, not the
+            # work of a driven wall
+            ws.power_walls += boundary.power(ws.wall_force, ps)
+            ws.power_boundary_viscous = boundary.power(ws.wall_viscous, ps)
+            boundary.transfer(ws.wall_force, ps)
     return dt
 
 
@@ -284,15 +300,19 @@ def kick(state: FluidState, ws: Workspace, clock, dt: float) -> None:
     ps = state.particles
     dt_kick = 0.5 * (clock.dt_previous + dt)
     power_viscous = _kick(ps.v, ws.accel, ws.accel_viscous, dt_kick, ps.m, ps.kind)
-    state.dissipated -= power_viscous * dt_kick
+    state.dissipated -= (power_viscous + ws.power_boundary_viscous) * dt_kick
     state.wall_work += ws.power_walls * dt_kick
 
 
-def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float, completion=None) -> None:
+def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float, completion=None,
+          boundary=None) -> None:
     """Phases 6-7 with the (constrained) velocities v^{n+1/2}: density by continuity and delta-SPH at the
     pairs of x^n, then positions, over ``dt`` = dt^{n+1/2}. The shells' ghosts (``completion``) first
-    take the shells' constrained velocities."""
+    take the shells' constrained velocities, and the rigid bodies' boundary particles (``boundary``)
+    the bodies'."""
     ps, ext = state.particles, ws.extended
+    if boundary is not None:
+        boundary.move_with(ps)
     if ws.images is not None:
         ws.images.refresh_velocities()
     if completion is not None:
@@ -305,6 +325,8 @@ def drift(state: FluidState, params: FluidParameters, ws: Workspace, dt: float, 
         ext.x, ext.v, ext.rho, ws.volume, ext.kind, ext.c0, ws.grad_rho, nb, counts, ws.factors, params.h,
         params.delta, ws.drho, ws.drho_diffusion,
     )
+    if boundary is not None:
+        state.boundary += dt * boundary.compression_power(ps, nb, counts, params.h, ws.screened, ws.blocked)
     if params.delta > 0.0:
         state.diffused -= _diffusion_energy(
             ps.rho, ws.drho, ws.drho_diffusion, dt, ps.m, ps.rho0, ps.c0, ps.kind, params.background_pressure,
@@ -328,6 +350,7 @@ def energy_now(state: FluidState, params: FluidParameters, ws: Workspace, clock)
     fluid = ws.fluid_mask
     accel_viscous = ws.accel_viscous[: ps.n]
     power_viscous = float(np.sum(ps.m[fluid] * np.einsum("ij,ij->i", accel_viscous[fluid], v[fluid])))
+    power_viscous += ws.power_boundary_viscous
     dissipated = state.dissipated - power_viscous * half
     wall_work = state.wall_work + ws.power_walls * half
     return {
@@ -337,7 +360,8 @@ def energy_now(state: FluidState, params: FluidParameters, ws: Workspace, clock)
         "dissipated": dissipated,
         "wall_work": wall_work,
         "diffused": state.diffused,
-        "total": kinetic + internal + potential + dissipated + state.diffused - wall_work,
+        "boundary": state.boundary,
+        "total": kinetic + internal + potential + dissipated + state.diffused + state.boundary - wall_work,
     }
 
 
@@ -352,19 +376,20 @@ class FluidBody:
         self.ws = make_workspace(state, params)
         self.screen = None  # the shells' screen (sphfsi.contact.screen), set where shells share the fluid
         self.completion = None  # the shells' ghost layers (sphfsi.contact.completion), likewise
+        self.boundary = None  # the rigid bodies' boundary particles (sphfsi.rigid.boundary)
 
     @property
     def particles(self) -> ParticleSet:
         return self.state.particles
 
     def forces(self, clock) -> float:
-        return compute_forces(self.state, self.params, self.ws, clock, self.screen, self.completion)
+        return compute_forces(self.state, self.params, self.ws, clock, self.screen, self.completion, self.boundary)
 
     def kick(self, clock, dt: float) -> None:
         kick(self.state, self.ws, clock, dt)
 
     def drift(self, clock, dt: float) -> None:
-        drift(self.state, self.params, self.ws, dt, self.completion)
+        drift(self.state, self.params, self.ws, dt, self.completion, self.boundary)
 
     def energy(self, clock) -> dict[str, float]:
         return energy_now(self.state, self.params, self.ws, clock)
@@ -375,7 +400,7 @@ class FluidBody:
     def save(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         st = self.state
         return dict(st.particles.arrays()), {
-            "dissipated": st.dissipated, "wall_work": st.wall_work, "diffused": st.diffused
+            "dissipated": st.dissipated, "wall_work": st.wall_work, "diffused": st.diffused, "boundary": st.boundary
         }
 
     def load(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
@@ -387,7 +412,8 @@ class FluidBody:
                 "restart", f"the checkpoint holds {particles.n} particles but the case builds {self.state.particles.n}"
             )
         self.state = FluidState(
-            particles, dissipated=scalars["dissipated"], wall_work=scalars["wall_work"], diffused=scalars["diffused"]
+            particles, dissipated=scalars["dissipated"], wall_work=scalars["wall_work"], diffused=scalars["diffused"],
+            boundary=scalars["boundary"],
         )
         self.ws = make_workspace(self.state, self.params)
 

@@ -133,16 +133,18 @@ def extrapolate_wall_state(
 @njit(parallel=True, cache=True)
 def wall_particle_forces(
     x, v, rho, p, m, c0, kind, v_mirror, v_ghost, neighbours, counts, h, alpha, beta, nu, force, screened, blocked,
+    viscous,
 ):
     """Force (N) that the fluid exerts on each wall particle: the reaction of the pair terms of the
     momentum equation (pressure, artificial and laminar viscosity), so that summed over a wall it is
-    exactly minus the wall's pull on the fluid. The pairs a shell screens (``screened``, ``blocked``, as
-    for the momentum equation) are left out here as there."""
+    exactly minus the wall's pull on the fluid; ``viscous`` gets its viscous part alone. The pairs a
+    shell screens (``screened``, ``blocked``, as for the momentum equation) are left out here as there."""
     n, dim = x.shape
     sigma = normalisation(dim, h)
     for w in prange(n):
         for k in range(dim):
             force[w, k] = 0.0
+            viscous[w, k] = 0.0
         if kind[w] == FLUID:
             continue
         pw_term = p[w] / (rho[w] * rho[w])
@@ -163,13 +165,16 @@ def wall_particle_forces(
                 continue
             factor = gradient_factor(r, h, sigma)
             coeff = pw_term + p[f] / (rho[f] * rho[f])
+            pi = 0.0
             if vdotx < 0.0:
                 mu = monaghan_mu(h, vdotx, r2)
-                coeff += monaghan_pi(alpha, beta, 0.5 * (c0[w] + c0[f]), 0.5 * (rho[w] + rho[f]), mu)
+                pi = monaghan_pi(alpha, beta, 0.5 * (c0[w] + c0[f]), 0.5 * (rho[w] + rho[f]), mu)
             along_v = morris_coefficient(nu, rho[f], rho[w], m[w], factor, r2, h) if nu > 0.0 else 0.0
             for k in range(dim):
-                force[w, k] -= m[w] * m[f] * coeff * factor * (x[w, k] - x[f, k])
-                force[w, k] -= m[f] * along_v * (v[f, k] - v_ghost[w, k])
+                artificial = m[w] * m[f] * pi * factor * (x[w, k] - x[f, k])
+                laminar = m[f] * along_v * (v[f, k] - v_ghost[w, k])
+                force[w, k] -= m[w] * m[f] * coeff * factor * (x[w, k] - x[f, k]) + artificial + laminar
+                viscous[w, k] -= artificial + laminar
 
 
 @njit(parallel=True, cache=True)

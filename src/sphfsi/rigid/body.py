@@ -96,6 +96,12 @@ class RigidBody:
     # a MESH body's closed surface in the body frame (origin at the centre of mass); empty otherwise
     vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     triangles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
+    # the fluid's force (N) and torque (N m, about the centre of mass, world frame) at t^n on the body's
+    # boundary particles (sphfsi.rigid.boundary), set by the fluid's forces before the body's kick
+    fluid_boundary: bool = False  # carries boundary particles (sphfsi.rigid.boundary)
+    fluid_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    fluid_torque: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    fluid_impulse: np.ndarray = field(default_factory=lambda: np.zeros(3))  # of fluid_force since the start, N s
 
     def __post_init__(self):
         if self.motion == "fixed":
@@ -143,14 +149,24 @@ class RigidBody:
     def forces(self, clock) -> float:
         return math.inf  # a rigid body has no wave to resolve; contact detection limits the step
 
+    def acceleration(self) -> np.ndarray:
+        """dV/dt at t^n from gravity and the fluid's force on the boundary particles (m/s^2)."""
+        return self.gravity + self.fluid_force / self.mass
+
     def kick(self, clock, dt: float) -> None:
-        if not self.free:
-            return
+        """V* = V^{n-1/2} + dt^n (g + F/m); Omega* from Euler's equations, J dOmega/dt = T - Omega x J
+        Omega. A prescribed or fixed body's driver holds it against the fluid and books the work it
+        does for that, -(F . V + T . Omega) dt^n."""
         dt_kick = clock.kick_step(dt)
-        self.v = self.v + dt_kick * self.gravity
+        self.fluid_impulse = self.fluid_impulse + dt_kick * self.fluid_force
+        if not self.free:
+            self.driven_work -= dt_kick * float(self.fluid_force @ self.v + self.fluid_torque @ self.omega)
+            return
+        self.v = self.v + dt_kick * self.acceleration()
         rotation = self.rotation()
         inertia = rotation @ self.inertia @ rotation.T
-        self.omega = self.omega - dt_kick * np.linalg.solve(inertia, np.cross(self.omega, inertia @ self.omega))
+        self.omega = self.omega + dt_kick * np.linalg.solve(
+            inertia, self.fluid_torque - np.cross(self.omega, inertia @ self.omega))
 
     def drift(self, clock, dt: float) -> None:
         self.x = self.x + dt * self.v
@@ -159,7 +175,7 @@ class RigidBody:
 
     def synchronised_velocity(self, clock) -> np.ndarray:
         """V^n (m/s)."""
-        return self.v + 0.5 * clock.dt_previous * self.gravity if self.free else self.v.copy()
+        return self.v + 0.5 * clock.dt_previous * self.acceleration() if self.free else self.v.copy()
 
     def energy(self, clock) -> dict[str, float]:
         v = self.synchronised_velocity(clock)
@@ -172,7 +188,8 @@ class RigidBody:
 
     def save(self) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         prefix = f"rigid.{self.name}."
-        arrays = {prefix + "x": self.x, prefix + "q": self.q, prefix + "v": self.v, prefix + "omega": self.omega}
+        arrays = {prefix + "x": self.x, prefix + "q": self.q, prefix + "v": self.v, prefix + "omega": self.omega,
+                  prefix + "fluid_impulse": self.fluid_impulse}
         return arrays, {prefix + "driven_work": self.driven_work}
 
     def load(self, arrays: dict[str, np.ndarray], scalars: dict) -> None:
@@ -183,4 +200,5 @@ class RigidBody:
             raise CaseError("restart", f"the checkpoint does not hold the rigid body {self.name!r}")
         self.x, self.q = np.array(arrays[prefix + "x"]), np.array(arrays[prefix + "q"])
         self.v, self.omega = np.array(arrays[prefix + "v"]), np.array(arrays[prefix + "omega"])
+        self.fluid_impulse = np.array(arrays[prefix + "fluid_impulse"])
         self.driven_work = float(scalars[prefix + "driven_work"])
