@@ -9,6 +9,7 @@ import numpy as np
 from sphfsi import step
 from sphfsi.case.loader import load_case
 from sphfsi.model import build_model
+from sphfsi.particles import WALL
 from sphfsi.stability import first_instability
 
 sys.path.insert(0, str(Path(__file__).resolve().parent / "shell"))
@@ -54,3 +55,13 @@ def test_a_step_that_is_not_a_positive_number_stops_the_run(tmp_path):
     model, _ = stepped(load_case(write_case(tmp_path)))
     assert "is not a positive number" in str(first_instability(model, float("nan")))
     assert "is not a positive number" in str(first_instability(model, 0.0))
+
+
+def test_wall_particles_driven_fast_are_no_runaway():
+    """A wall particle moves as its wall or rigid body is driven (a bullet's boundary particles in water
+    of a reduced sound speed run faster than 10 c0): only fluid particles are held to the limit."""
+    model, dt = stepped(load_case("hydrostatic-2d"))
+    ps = model.particles
+    wall = int(np.flatnonzero(ps.kind == WALL)[0])
+    ps.v[wall] = [0.0, 20.0 * ps.c0[wall]]
+    assert first_instability(model, dt) is None

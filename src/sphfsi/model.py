@@ -267,6 +267,7 @@ def _rigid_bodies(case) -> list:
 def _rigid_boundary(case, rigids, dx: float, h: float):
     """The boundary particles of the rigid bodies with ``fluid_boundary`` (sphfsi.rigid.boundary), or
     None: a lattice of ``boundary_spacing`` (default dx / 2) within the kernel support 2h of the surface."""
+    from .errors import CaseError
     from .rigid.boundary import RigidBoundary
 
     chosen = [(rigid, spec.boundary_spacing or 0.5 * dx)
@@ -275,7 +276,13 @@ def _rigid_boundary(case, rigids, dx: float, h: float):
         for rigid in rigids:
             rigid.fluid_boundary = False
         return None
-    return RigidBoundary([r for r, _ in chosen], [s for _, s in chosen], depth=2.0 * h)
+    boundary = RigidBoundary([r for r, _ in chosen], [s for _, s in chosen], depth=2.0 * h)
+    keys = [f"rigid_bodies[{i}]" for i, spec in enumerate(case.rigid_bodies) if spec.fluid_boundary]
+    for key, (rigid, spacing), count in zip(keys, chosen, boundary.counts):
+        if count == 0:
+            raise CaseError(f"{key}.boundary_spacing", f"{spacing:g} m leaves no lattice point inside the body "
+                                                       f"(radius {rigid.bounding_radius:g} m): take it smaller")
+    return boundary
 
 
 def _rigid_mesh(spec, key: str):

@@ -3,8 +3,8 @@ body can take, or a broken shell is left ill-conditioned).
 
 After each step's forces (:func:`first_instability`): the global step must be finite and positive;
 every fluid particle's position, velocity and density, every shell node's position, velocity and
-internal force, and every rigid body's state must be finite; and no shell node or fluid particle may
-run away faster than RUNAWAY times its wave speed (the plate wave speed sqrt(E / (rho (1 - nu^2))),
+internal force, and every rigid body's state must be finite; and no shell node or fluid particle (wall
+particles move with what drives them) may run away faster than RUNAWAY times its wave speed (the plate wave speed sqrt(E / (rho (1 - nu^2))),
 the fluid's sound speed), which no physical motion does and a blow-up does long before it overflows:
 that catches it where it starts, at the fastest node or particle. The first failure names the body,
 the particle, node or stress point (with its reference position) and the criterion. The checks are
@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from .errors import InstabilityError
+from .particles import FLUID
 
 RUNAWAY = 10.0  # wave speeds
 
@@ -65,7 +66,9 @@ def first_instability(model, dt: float) -> InstabilityError | None:
             name = model.body_names[ps.body[i]] if 0 <= ps.body[i] < len(model.body_names) else "fluid"
             return InstabilityError(f"particles {name!r}", f"particle {int(ps.ids[i])} at {_at(ps.x[i])}",
                                     "non-finite position, velocity or density")
+        # fluid rows only: wall particles move as their wall or rigid body is driven, at any speed
         speed2 = np.einsum("ij,ij->i", ps.v, ps.v) / np.maximum(ps.c0, 1e-300) ** 2
+        speed2[ps.kind != FLUID] = 0.0
         i = int(np.argmax(speed2)) if speed2.size else 0
         if speed2.size and speed2[i] > RUNAWAY**2:
             name = model.body_names[ps.body[i]] if 0 <= ps.body[i] < len(model.body_names) else "fluid"

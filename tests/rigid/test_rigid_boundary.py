@@ -154,3 +154,13 @@ def test_without_fluid_the_option_does_nothing(tmp_path):
                                                     "rigid_bodies.0.fluid_boundary=true"]), tmp_path / "b", quiet=True)
     assert marked["energy"] == plain["energy"]
     assert marked["rigid_bodies"] == plain["rigid_bodies"]
+
+
+def test_a_lattice_too_coarse_for_the_body_is_refused():
+    """A boundary spacing that puts no lattice point inside the body names the key and the fix."""
+    from sphfsi.model import build_model
+
+    with pytest.raises(CaseError) as error:
+        build_model(load_case("hydrodynamic-ram", [*BARE_SPHERE, "rigid_bodies.0.boundary_spacing=0.02"]))
+    assert error.value.key == "rigid_bodies[0].boundary_spacing"
+    assert "leaves no lattice point inside the body" in error.value.reason

@@ -96,9 +96,9 @@ class RigidBody:
     # a MESH body's closed surface in the body frame (origin at the centre of mass); empty otherwise
     vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     triangles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), dtype=np.int64))
-    # the fluid's force (N) and torque (N m, about the centre of mass, world frame) at t^n on the body's
-    # boundary particles (sphfsi.rigid.boundary), set by the fluid's forces before the body's kick
     fluid_boundary: bool = False  # carries boundary particles (sphfsi.rigid.boundary)
+    # the fluid's force (N) and torque (N m, about the centre of mass, world frame) at t^n on the body's
+    # boundary particles, set by the fluid's forces before the body's kick
     fluid_force: np.ndarray = field(default_factory=lambda: np.zeros(3))
     fluid_torque: np.ndarray = field(default_factory=lambda: np.zeros(3))
     fluid_impulse: np.ndarray = field(default_factory=lambda: np.zeros(3))  # of fluid_force since the start, N s

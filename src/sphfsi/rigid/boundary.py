@@ -126,8 +126,9 @@ class RigidBoundary:
 
     def mask(self, particles: ParticleSet) -> np.ndarray:
         """(N,) bool: the boundary rows."""
-        local = particles.ids - self.first_id
-        return (local >= 0) & (local < self.n_rows)
+        mask = np.zeros(particles.n, dtype=bool)
+        mask[self.rows(particles)] = True
+        return mask
 
     def place(self, particles: ParticleSet) -> None:
         """Rows to the bodies' poses and velocities at t^n (before the fluid's forces)."""
